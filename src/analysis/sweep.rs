@@ -1,0 +1,156 @@
+//! Order-tracked operating points and speed sweeps: the excitation frequency follows the speed
+//! (`f = order * z_p * rpm / 60`, with z_p of the first mesh), so every point is physical.
+
+use super::acoustics::{receiver_pressure, spl_of_peak};
+use super::harmonic::{direct, mesh_order_load};
+use super::mesh_frequency;
+use super::modes::Modes;
+use crate::model::{Model, Structure};
+use std::f64::consts::PI;
+
+/// Response of one operating point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OrderPoint {
+    pub rpm: f64,
+    pub frequency_hz: f64,
+    /// Peak displacement, velocity and acceleration of the first radiating coordinate (or the
+    /// last coordinate when the model has no acoustics).
+    pub u: f64,
+    pub v: f64,
+    pub a: f64,
+    /// Receiver level (first receiver), dB; NaN without acoustics.
+    pub spl_db: f64,
+}
+
+/// Evaluates order-tracked operating points of one model, assembling it once.
+pub struct OrderEvaluator<'a> {
+    model: &'a Model,
+    structure: Structure,
+    order: u32,
+    teeth: u32,
+    watched: usize,
+}
+
+impl<'a> OrderEvaluator<'a> {
+    pub fn new(model: &'a Model, order: u32) -> Self {
+        let structure = model.structure();
+        let spec = model.spec();
+        let teeth = spec.meshes.first().map_or(1, |m| m.pinion.teeth);
+        let watched = spec
+            .acoustics
+            .as_ref()
+            .and_then(|a| a.radiators.first())
+            .and_then(|r| structure.index_of(&r.coordinate))
+            .unwrap_or(structure.dof() - 1);
+        Self {
+            model,
+            structure,
+            order,
+            teeth,
+            watched,
+        }
+    }
+
+    pub fn at(&self, rpm: f64) -> OrderPoint {
+        let f = mesh_frequency(f64::from(self.order), self.teeth, rpm);
+        let omega = 2.0 * PI * f;
+        let spec = self.model.spec();
+        let load = mesh_order_load(spec, &self.structure, self.order, omega);
+        let q = direct(&self.structure, omega, &load);
+        let u = q[self.watched].norm();
+        let spl_db = receiver_pressure(spec, &self.structure, &q, omega, 0)
+            .map_or(f64::NAN, |p| spl_of_peak(p.norm()));
+        OrderPoint {
+            rpm,
+            frequency_hz: f,
+            u,
+            v: omega * u,
+            a: omega * omega * u,
+            spl_db,
+        }
+    }
+
+    /// Speed at which this order crosses each natural frequency, rpm.
+    pub fn mode_crossings(&self) -> Vec<f64> {
+        Modes::compute(&self.structure)
+            .frequencies_hz()
+            .iter()
+            .map(|f| f * 60.0 / (f64::from(self.order) * f64::from(self.teeth)))
+            .collect()
+    }
+}
+
+#[derive(Debug, Clone)]
+pub struct Sweep {
+    pub order: u32,
+    pub points: Vec<OrderPoint>,
+    /// Local maxima of the level, each refined by golden-section search.
+    pub peaks: Vec<OrderPoint>,
+    /// Mode crossings inside the swept range, rpm.
+    pub crossings: Vec<f64>,
+}
+
+impl Sweep {
+    /// The highest refined peak.
+    pub fn maximum(&self) -> Option<OrderPoint> {
+        self.peaks
+            .iter()
+            .copied()
+            .max_by(|a, b| a.spl_db.total_cmp(&b.spl_db))
+    }
+}
+
+/// Sweep `from..=to` rpm on `points` evenly spaced speeds and refine every local maximum of the
+/// level (of the displacement without acoustics) to 1e-6 rpm.
+pub fn sweep(model: &Model, order: u32, from: f64, to: f64, points: usize) -> Sweep {
+    let ev = OrderEvaluator::new(model, order);
+    let n = points.max(3);
+    let rpms: Vec<f64> = (0..n)
+        .map(|i| from + (to - from) * i as f64 / (n - 1) as f64)
+        .collect();
+    let pts: Vec<OrderPoint> = rpms.iter().map(|&r| ev.at(r)).collect();
+    let metric = |p: &OrderPoint| if p.spl_db.is_nan() { p.u.ln() } else { p.spl_db };
+    let mut peaks = Vec::new();
+    for i in 1..n - 1 {
+        let (a, b, c) = (metric(&pts[i - 1]), metric(&pts[i]), metric(&pts[i + 1]));
+        if b >= a && b > c {
+            let rpm = golden_max(|r| metric(&ev.at(r)), rpms[i - 1], rpms[i + 1], 1e-6);
+            peaks.push(ev.at(rpm));
+        }
+    }
+    let crossings = ev
+        .mode_crossings()
+        .into_iter()
+        .filter(|r| (from..=to).contains(r))
+        .collect();
+    Sweep {
+        order,
+        points: pts,
+        peaks,
+        crossings,
+    }
+}
+
+/// Golden-section search for the maximum of a unimodal `f` on `[lo, hi]`.
+pub fn golden_max(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64, tol: f64) -> f64 {
+    let g = (5f64.sqrt() - 1.0) / 2.0;
+    let mut x1 = hi - g * (hi - lo);
+    let mut x2 = lo + g * (hi - lo);
+    let (mut f1, mut f2) = (f(x1), f(x2));
+    while hi - lo > tol {
+        if f1 < f2 {
+            lo = x1;
+            x1 = x2;
+            f1 = f2;
+            x2 = lo + g * (hi - lo);
+            f2 = f(x2);
+        } else {
+            hi = x2;
+            x2 = x1;
+            f2 = f1;
+            x1 = hi - g * (hi - lo);
+            f1 = f(x1);
+        }
+    }
+    0.5 * (lo + hi)
+}

@@ -1,0 +1,10 @@
+//! GearboxNVH: gearbox vibration and noise physics for NVH engineers.
+//!
+//! Layers: [`model`] (the physics definition, no FFI), [`analysis`] (linear analyses),
+//! [`benchmark`] (the seed paper's acceptance table).
+#![deny(unsafe_code)]
+
+pub mod analysis;
+pub mod benchmark;
+pub mod linalg;
+pub mod model;

@@ -1,0 +1,264 @@
+//! The JSON model file: what a user writes. Every struct refuses unknown fields, so a typo is an
+//! error with its path instead of a silently ignored value. Semantic checks live in `validate`.
+
+use serde::{Deserialize, Serialize};
+
+/// Reserved coordinate name for the fixed frame in `from`/`to` of springs, dampers and bearings.
+pub const GROUND: &str = "ground";
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelFile {
+    /// Model name; becomes the FMU's modelIdentifier (a C identifier).
+    pub name: String,
+    #[serde(default)]
+    pub description: String,
+    pub coordinates: Vec<Coordinate>,
+    #[serde(default)]
+    pub springs: Vec<Spring>,
+    #[serde(default)]
+    pub dampers: Vec<Damper>,
+    /// Proportional damping `C = alpha*M + beta*K` of the whole structure (mesh included).
+    #[serde(default)]
+    pub rayleigh: Rayleigh,
+    #[serde(default)]
+    pub meshes: Vec<Mesh>,
+    #[serde(default)]
+    pub bearings: Vec<Bearing>,
+    #[serde(default)]
+    pub operating: Operating,
+    pub acoustics: Option<Acoustics>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum CoordinateKind {
+    /// Displacement in metres; needs `mass` (kg).
+    Translational,
+    /// Rotation in radians; needs `inertia` (kg m^2).
+    Rotational,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Coordinate {
+    pub name: String,
+    pub kind: CoordinateKind,
+    pub mass: Option<f64>,
+    pub inertia: Option<f64>,
+}
+
+/// A linear spring between two coordinates, or from one coordinate to `ground`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Spring {
+    pub name: String,
+    pub from: String,
+    pub to: String,
+    /// N/m (translational) or N m/rad (rotational).
+    pub stiffness: f64,
+}
+
+/// A linear viscous damper, added on top of the Rayleigh damping.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Damper {
+    pub name: String,
+    pub from: String,
+    pub to: String,
+    /// N s/m or N m s/rad.
+    pub damping: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Rayleigh {
+    /// 1/s, mass-proportional part.
+    #[serde(default)]
+    pub alpha: f64,
+    /// s, stiffness-proportional part.
+    #[serde(default)]
+    pub beta: f64,
+}
+
+/// One side of a gear pair.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GearSide {
+    pub coordinate: String,
+    pub teeth: u32,
+    /// Base radius in metres; required when the coordinate is rotational.
+    pub base_radius: Option<f64>,
+}
+
+/// One term of the line-of-action projection `delta = sum factor_i * q_i`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Projection {
+    pub coordinate: String,
+    pub factor: f64,
+}
+
+/// `e(phi) = mean + sum_h amp_h cos(h*phi + phase_h)`, harmonic h = index + 1.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TransmissionError {
+    /// m
+    #[serde(default)]
+    pub mean: f64,
+    #[serde(default)]
+    pub harmonics: Vec<Harmonic>,
+}
+
+/// `k_m(phi) = k_mean * (1 + sum_h amp_h cos(h*phi + phase_h))`, amplitudes relative.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StiffnessVariation {
+    #[serde(default)]
+    pub harmonics: Vec<Harmonic>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Harmonic {
+    pub amp: f64,
+    /// rad
+    #[serde(default)]
+    pub phase: f64,
+}
+
+/// Equivalent mesh excitation: a harmonic force along the line of action, `+F` on the pinion
+/// side of the projection and `-F` on the gear side (`F_ext = G^T F`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeshExcitation {
+    /// N, peak.
+    #[serde(default)]
+    pub force_amp: f64,
+    /// Mesh order of the force (1 = gear-mesh frequency).
+    #[serde(default = "one")]
+    pub order: u32,
+    /// rad
+    #[serde(default)]
+    pub phase: f64,
+}
+
+impl Default for MeshExcitation {
+    fn default() -> Self {
+        Self {
+            force_amp: 0.0,
+            order: 1,
+            phase: 0.0,
+        }
+    }
+}
+
+fn one() -> u32 {
+    1
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Mesh {
+    /// `gr` or `gr_<something>`: prefixes every parameter of the mesh (`gr_k_mean`, ...).
+    pub name: String,
+    pub pinion: GearSide,
+    pub gear: GearSide,
+    /// Explicit projection row G; when absent it is derived from pinion and gear
+    /// (translational: +1/-1, rotational: +r_bp/-r_bg).
+    pub line_of_action: Option<Vec<Projection>>,
+    /// Mean mesh stiffness k_bar, N/m.
+    pub k_mean: f64,
+    /// Mesh damping c_m, N s/m; absent means `rayleigh.beta * k_mean`.
+    pub damping: Option<f64>,
+    /// Total backlash along the line of action, m (0 = linear mesh).
+    #[serde(default)]
+    pub backlash: f64,
+    #[serde(default)]
+    pub transmission_error: TransmissionError,
+    #[serde(default)]
+    pub stiffness_variation: StiffnessVariation,
+    #[serde(default)]
+    pub excitation: MeshExcitation,
+}
+
+/// A support element: linear or Hertzian `F = k*d^n` with an optional radial clearance.
+/// Linear analyses use `stiffness` as the loaded, linearised value.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Bearing {
+    /// `brg` or `brg_<something>`.
+    pub name: String,
+    pub from: String,
+    pub to: String,
+    /// N/m^n
+    pub stiffness: f64,
+    /// N s/m
+    #[serde(default)]
+    pub damping: f64,
+    /// Radial clearance (dead zone half-width), m.
+    #[serde(default)]
+    pub clearance: f64,
+    /// Load exponent n: 1 linear, 1.5 ball, 10/9 roller.
+    #[serde(default = "one_f64")]
+    pub exponent: f64,
+}
+
+fn one_f64() -> f64 {
+    1.0
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Operating {
+    /// Pinion speed, rpm.
+    #[serde(default = "default_speed")]
+    pub speed_rpm: f64,
+    /// Static mesh force F0 along the line of action, N (first mesh).
+    #[serde(default)]
+    pub mesh_load: f64,
+}
+
+fn default_speed() -> f64 {
+    3000.0
+}
+
+impl Default for Operating {
+    fn default() -> Self {
+        Self {
+            speed_rpm: default_speed(),
+            mesh_load: 0.0,
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Acoustics {
+    /// kg/m^3
+    pub density: f64,
+    /// m/s
+    pub sound_speed: f64,
+    pub radiators: Vec<Radiator>,
+    pub receivers: Vec<Receiver>,
+}
+
+/// A compact baffled radiator driven by one translational coordinate.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Radiator {
+    /// `ac_<something>`
+    pub name: String,
+    pub coordinate: String,
+    /// m^2
+    pub area: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Receiver {
+    /// `ac_<something>`
+    pub name: String,
+    /// m
+    pub distance: f64,
+}
