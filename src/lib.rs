@@ -8,3 +8,4 @@ pub mod analysis;
 pub mod benchmark;
 pub mod linalg;
 pub mod model;
+pub mod transient;
