@@ -6,6 +6,7 @@
 
 pub mod analysis;
 pub mod benchmark;
+pub mod fmi;
 pub mod linalg;
 pub mod model;
 pub mod transient;
