@@ -1,7 +1,16 @@
-use gearbox_nvh::{benchmark, model::Model};
-fn main() {
-    let rows = benchmark::run(&Model::benchmark(), |_| {}).unwrap();
-    for r in rows {
-        println!("{:24} {:>14.6e} {:>14.6e} {:>10.2e} {}", r.id, r.paper, r.computed, r.relative_difference(), r.pass);
+//! `gearbox-nvh`: the command-line tool.
+
+mod cli;
+
+use clap::Parser;
+use std::process::ExitCode;
+
+fn main() -> ExitCode {
+    match cli::run(cli::Cli::parse()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("gearbox-nvh: {e}");
+            ExitCode::FAILURE
+        }
     }
 }

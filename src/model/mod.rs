@@ -51,7 +51,11 @@ impl Model {
                 serde_json::error::Category::Data => ModelError::Invalid {
                     source: source.to_string(),
                     errors: vec![FieldError::new(
-                        if path == "." { "(top level)".into() } else { path },
+                        if path == "." {
+                            "(top level)".into()
+                        } else {
+                            path
+                        },
                         strip_position(&inner.to_string()),
                     )],
                 },
@@ -127,9 +131,15 @@ fn strip_position(msg: &str) -> String {
 fn rigid_body_modes(s: &Structure) -> Vec<FieldError> {
     let k = s.k_total();
     let Some((values, vectors)) = generalized_symmetric_eigen(&k, &s.m) else {
-        return vec![FieldError::new("coordinates", "mass matrix is not positive definite")];
+        return vec![FieldError::new(
+            "coordinates",
+            "mass matrix is not positive definite",
+        )];
     };
-    let scale = values.iter().fold(0.0f64, |a, v| a.max(v.abs())).max(1e-300);
+    let scale = values
+        .iter()
+        .fold(0.0f64, |a, v| a.max(v.abs()))
+        .max(1e-300);
     let mut out = Vec::new();
     for (i, &lambda) in values.iter().enumerate() {
         if lambda > 1e-10 * scale {

@@ -63,7 +63,12 @@ fn p(name: String, unit: &'static str, description: String, target: Target) -> P
 /// Every parameter of the model, in a stable order.
 pub fn parameters(model: &ModelFile) -> Vec<Parameter> {
     let mut out = Vec::new();
-    out.push(p("op_speed".into(), "rpm", "pinion speed".into(), Target::Speed));
+    out.push(p(
+        "op_speed".into(),
+        "rpm",
+        "pinion speed".into(),
+        Target::Speed,
+    ));
     out.push(p(
         "op_mesh_load".into(),
         "N",
@@ -114,15 +119,35 @@ pub fn parameters(model: &ModelFile) -> Vec<Parameter> {
         bearing_parameters(&mut out, i, b);
     }
     if let Some(a) = &model.acoustics {
-        out.push(p("ac_rho".into(), "kg/m3", "density of the acoustic medium".into(), Target::Density));
-        out.push(p("ac_c".into(), "m/s", "speed of sound".into(), Target::SoundSpeed));
+        out.push(p(
+            "ac_rho".into(),
+            "kg/m3",
+            "density of the acoustic medium".into(),
+            Target::Density,
+        ));
+        out.push(p(
+            "ac_c".into(),
+            "m/s",
+            "speed of sound".into(),
+            Target::SoundSpeed,
+        ));
         for (i, r) in a.radiators.iter().enumerate() {
             let d = format!("radiating area driven by {}", r.coordinate);
-            out.push(p(format!("{}_area", r.name), "m2", d, Target::RadiatorArea(i)));
+            out.push(p(
+                format!("{}_area", r.name),
+                "m2",
+                d,
+                Target::RadiatorArea(i),
+            ));
         }
         for (i, r) in a.receivers.iter().enumerate() {
             let d = format!("distance of receiver {} from the radiators", r.name);
-            out.push(p(format!("{}_distance", r.name), "m", d, Target::ReceiverDistance(i)));
+            out.push(p(
+                format!("{}_distance", r.name),
+                "m",
+                d,
+                Target::ReceiverDistance(i),
+            ));
         }
     }
     out
@@ -143,35 +168,95 @@ fn stiffness_unit(model: &ModelFile, coord: &str) -> &'static str {
 fn mesh_parameters(out: &mut Vec<Parameter>, i: usize, m: &Mesh) {
     let n = &m.name;
     let t = |f| Target::Mesh(i, f);
-    out.push(p(format!("{n}_k_mean"), "N/m", "mean mesh stiffness k_bar".into(), t(MeshField::KMean)));
-    out.push(p(format!("{n}_c_mesh"), "N.s/m", "mesh damping c_m".into(), t(MeshField::Damping)));
-    out.push(p(format!("{n}_backlash"), "m", "total backlash b".into(), t(MeshField::Backlash)));
+    out.push(p(
+        format!("{n}_k_mean"),
+        "N/m",
+        "mean mesh stiffness k_bar".into(),
+        t(MeshField::KMean),
+    ));
+    out.push(p(
+        format!("{n}_c_mesh"),
+        "N.s/m",
+        "mesh damping c_m".into(),
+        t(MeshField::Damping),
+    ));
+    out.push(p(
+        format!("{n}_backlash"),
+        "m",
+        "total backlash b".into(),
+        t(MeshField::Backlash),
+    ));
     out.push(p(
         format!("{n}_force_amp"),
         "N",
         "equivalent harmonic mesh force (peak)".into(),
         t(MeshField::ForceAmp),
     ));
-    out.push(p(format!("{n}_te_mean"), "m", "mean transmission error e0".into(), t(MeshField::TeMean)));
+    out.push(p(
+        format!("{n}_te_mean"),
+        "m",
+        "mean transmission error e0".into(),
+        t(MeshField::TeMean),
+    ));
     for h in 0..m.transmission_error.harmonics.len() {
         let k = h + 1;
-        out.push(p(format!("{n}_te_amp[{k}]"), "m", format!("TE amplitude, mesh harmonic {k}"), t(MeshField::TeAmp(h))));
-        out.push(p(format!("{n}_te_phase[{k}]"), "rad", format!("TE phase, mesh harmonic {k}"), t(MeshField::TePhase(h))));
+        out.push(p(
+            format!("{n}_te_amp[{k}]"),
+            "m",
+            format!("TE amplitude, mesh harmonic {k}"),
+            t(MeshField::TeAmp(h)),
+        ));
+        out.push(p(
+            format!("{n}_te_phase[{k}]"),
+            "rad",
+            format!("TE phase, mesh harmonic {k}"),
+            t(MeshField::TePhase(h)),
+        ));
     }
     for h in 0..m.stiffness_variation.harmonics.len() {
         let k = h + 1;
-        out.push(p(format!("{n}_km_rel[{k}]"), "1", format!("relative mesh-stiffness amplitude, harmonic {k}"), t(MeshField::KmRel(h))));
-        out.push(p(format!("{n}_km_phase[{k}]"), "rad", format!("mesh-stiffness phase, harmonic {k}"), t(MeshField::KmPhase(h))));
+        out.push(p(
+            format!("{n}_km_rel[{k}]"),
+            "1",
+            format!("relative mesh-stiffness amplitude, harmonic {k}"),
+            t(MeshField::KmRel(h)),
+        ));
+        out.push(p(
+            format!("{n}_km_phase[{k}]"),
+            "rad",
+            format!("mesh-stiffness phase, harmonic {k}"),
+            t(MeshField::KmPhase(h)),
+        ));
     }
 }
 
 fn bearing_parameters(out: &mut Vec<Parameter>, i: usize, b: &Bearing) {
     let n = &b.name;
     let t = |f| Target::Bearing(i, f);
-    out.push(p(format!("{n}_k"), "N/m", "bearing stiffness k (F = k d^n)".into(), t(BearingField::Stiffness)));
-    out.push(p(format!("{n}_c"), "N.s/m", "bearing damping".into(), t(BearingField::Damping)));
-    out.push(p(format!("{n}_clearance"), "m", "radial clearance".into(), t(BearingField::Clearance)));
-    out.push(p(format!("{n}_exponent"), "1", "load exponent n".into(), t(BearingField::Exponent)));
+    out.push(p(
+        format!("{n}_k"),
+        "N/m",
+        "bearing stiffness k (F = k d^n)".into(),
+        t(BearingField::Stiffness),
+    ));
+    out.push(p(
+        format!("{n}_c"),
+        "N.s/m",
+        "bearing damping".into(),
+        t(BearingField::Damping),
+    ));
+    out.push(p(
+        format!("{n}_clearance"),
+        "m",
+        "radial clearance".into(),
+        t(BearingField::Clearance),
+    ));
+    out.push(p(
+        format!("{n}_exponent"),
+        "1",
+        "load exponent n".into(),
+        t(BearingField::Exponent),
+    ));
 }
 
 /// Find a parameter by name.
@@ -246,7 +331,10 @@ pub fn set(model: &mut ModelFile, target: Target, v: f64) {
         }
         Target::Speed => model.operating.speed_rpm = v,
         Target::MeshLoad => model.operating.mesh_load = v,
-        Target::Density | Target::SoundSpeed | Target::RadiatorArea(_) | Target::ReceiverDistance(_) => {
+        Target::Density
+        | Target::SoundSpeed
+        | Target::RadiatorArea(_)
+        | Target::ReceiverDistance(_) => {
             if let Some(a) = model.acoustics.as_mut() {
                 match target {
                     Target::Density => a.density = v,

@@ -102,7 +102,9 @@ pub fn check(model: &ModelFile) -> Vec<FieldError> {
 
 fn check_model_name(c: &mut Checker, name: &str) {
     let ok = name.starts_with(|ch: char| ch.is_ascii_alphabetic() || ch == '_')
-        && name.chars().all(|ch| ch.is_ascii_alphanumeric() || ch == '_');
+        && name
+            .chars()
+            .all(|ch| ch.is_ascii_alphanumeric() || ch == '_');
     if !ok {
         c.fail(
             "name",
@@ -120,7 +122,10 @@ fn check_coordinates(c: &mut Checker, model: &ModelFile) -> HashMap<String, Coor
         let p = format!("coordinates[{i}]");
         c.element_name(&format!("{p}.name"), &q.name, &PREFIXES);
         if q.name == GROUND {
-            c.fail(format!("{p}.name"), "`ground` is reserved for the fixed frame");
+            c.fail(
+                format!("{p}.name"),
+                "`ground` is reserved for the fixed frame",
+            );
         }
         let (needed, other, value, extra) = match q.kind {
             CoordinateKind::Translational => ("mass", "inertia", q.mass, q.inertia),
@@ -225,7 +230,13 @@ fn check_gear_side(
     side: &GearSide,
     coords: &HashMap<String, CoordinateKind>,
 ) {
-    check_coordinate_ref(c, &format!("{p}.coordinate"), &side.coordinate, coords, false);
+    check_coordinate_ref(
+        c,
+        &format!("{p}.coordinate"),
+        &side.coordinate,
+        coords,
+        false,
+    );
     if side.teeth == 0 {
         c.fail(format!("{p}.teeth"), "must be at least 1");
     }
@@ -285,11 +296,18 @@ fn check_mesh(c: &mut Checker, p: &str, m: &Mesh, coords: &HashMap<String, Coord
     );
     let kp = format!("{p}.stiffness_variation.harmonics");
     check_harmonics(c, &kp, &m.stiffness_variation.harmonics);
-    let swing: f64 = m.stiffness_variation.harmonics.iter().map(|h| h.amp.abs()).sum();
+    let swing: f64 = m
+        .stiffness_variation
+        .harmonics
+        .iter()
+        .map(|h| h.amp.abs())
+        .sum();
     if swing >= 1.0 {
         c.fail(
             kp,
-            format!("relative amplitudes sum to {swing}: the mesh stiffness would not stay positive"),
+            format!(
+                "relative amplitudes sum to {swing}: the mesh stiffness would not stay positive"
+            ),
         );
     }
     c.non_negative(&format!("{p}.excitation.force_amp"), m.excitation.force_amp);

@@ -59,7 +59,11 @@ pub struct SimError {
 
 impl fmt::Display for SimError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "transient solver stopped at t = {} s: {}", self.time, self.reason)
+        write!(
+            f,
+            "transient solver stopped at t = {} s: {}",
+            self.time, self.reason
+        )
     }
 }
 
@@ -121,19 +125,31 @@ impl Simulator {
             },
             InputSpec {
                 input: Input::MeshLoad,
-                var: real("op_mesh_load", "N", "static mesh force F0 along the line of action"),
+                var: real(
+                    "op_mesh_load",
+                    "N",
+                    "static mesh force F0 along the line of action",
+                ),
                 start: spec.operating.mesh_load,
             },
         ];
         for (i, m) in spec.meshes.iter().enumerate() {
             v.push(InputSpec {
                 input: Input::TeExt(i),
-                var: real(&format!("{}_te_ext", m.name), "m", "transmission error streamed by the master"),
+                var: real(
+                    &format!("{}_te_ext", m.name),
+                    "m",
+                    "transmission error streamed by the master",
+                ),
                 start: 0.0,
             });
             v.push(InputSpec {
                 input: Input::KmExt(i),
-                var: real(&format!("{}_km_ext", m.name), "N/m", "mesh stiffness streamed by the master"),
+                var: real(
+                    &format!("{}_km_ext", m.name),
+                    "N/m",
+                    "mesh stiffness streamed by the master",
+                ),
                 start: m.k_mean,
             });
         }
@@ -145,13 +161,33 @@ impl Simulator {
         let spec = model.spec();
         let mut v = Vec::new();
         for c in &spec.coordinates {
-            v.push(real(&format!("{}_u", c.name), "m", &format!("displacement of {}", c.name)));
-            v.push(real(&format!("{}_v", c.name), "m/s", &format!("velocity of {}", c.name)));
-            v.push(real(&format!("{}_a", c.name), "m/s2", &format!("acceleration of {}", c.name)));
+            v.push(real(
+                &format!("{}_u", c.name),
+                "m",
+                &format!("displacement of {}", c.name),
+            ));
+            v.push(real(
+                &format!("{}_v", c.name),
+                "m/s",
+                &format!("velocity of {}", c.name),
+            ));
+            v.push(real(
+                &format!("{}_a", c.name),
+                "m/s2",
+                &format!("acceleration of {}", c.name),
+            ));
         }
         for m in &spec.meshes {
-            v.push(real(&format!("{}_dte", m.name), "m", "mesh compression delta (dynamic transmission error)"));
-            v.push(real(&format!("{}_mesh_force", m.name), "N", "mesh force F_m"));
+            v.push(real(
+                &format!("{}_dte", m.name),
+                "m",
+                "mesh compression delta (dynamic transmission error)",
+            ));
+            v.push(real(
+                &format!("{}_mesh_force", m.name),
+                "N",
+                "mesh force F_m",
+            ));
             v.push(VariableSpec {
                 name: format!("{}_contact", m.name),
                 unit: "",
@@ -166,7 +202,11 @@ impl Simulator {
             });
         }
         v.push(real("ac_p", "Pa", "receiver pressure"));
-        v.push(real("ac_spl_fast", "dB", "receiver level, exponential fast weighting"));
+        v.push(real(
+            "ac_spl_fast",
+            "dB",
+            "receiver level, exponential fast weighting",
+        ));
         v.push(real("sol_energy_residual", "J", "energy balance residual"));
         v
     }

@@ -1,0 +1,73 @@
+//! `gearbox-nvh modes [MODEL.json] [--json PATH]`
+
+use super::manifest::{write_manifest, RunRecord};
+use super::{load_model, write_file};
+use clap::Args;
+use gearbox_nvh::analysis::modes::Modes;
+use serde_json::json;
+use std::path::PathBuf;
+
+#[derive(Args)]
+pub struct ModesArgs {
+    /// Model file (default: the built-in benchmark).
+    pub model: Option<PathBuf>,
+    /// Also write frequencies, damping ratios and shapes as JSON (with a manifest).
+    #[arg(long, value_name = "PATH")]
+    pub json: Option<PathBuf>,
+}
+
+pub fn run(a: &ModesArgs) -> Result<(), String> {
+    let loaded = load_model(a.model.as_deref())?;
+    let s = loaded.model.structure();
+    let modes = Modes::compute(&s);
+    let f = modes.frequencies_hz();
+    println!(
+        "model {} ({} coordinates: {})",
+        loaded.model.spec().name,
+        s.dof(),
+        s.names.join(", ")
+    );
+    print!("{:>4} {:>12} {:>10}", "mode", "f [Hz]", "zeta");
+    for n in &s.names {
+        print!(" {n:>12}");
+    }
+    println!();
+    for i in 0..modes.len() {
+        print!(
+            "{:>4} {:>12.3} {:>10.5}",
+            i + 1,
+            f[i],
+            modes.damping_ratio[i]
+        );
+        for j in 0..s.dof() {
+            print!(" {:>12.5}", modes.shapes[(j, i)]);
+        }
+        println!();
+    }
+    println!("shapes are mass-normalised (phi^T M phi = 1)");
+    if let Some(path) = &a.json {
+        let shapes: Vec<Vec<f64>> = (0..modes.len())
+            .map(|i| modes.shapes.column(i).iter().copied().collect())
+            .collect();
+        let out = json!({
+            "coordinates": s.names,
+            "frequency_hz": f,
+            "damping_ratio": modes.damping_ratio,
+            "shapes": shapes,
+        });
+        write_file(
+            path,
+            &serde_json::to_string_pretty(&out).map_err(|e| e.to_string())?,
+        )?;
+        let rec = RunRecord {
+            command: "modes",
+            model: &loaded,
+            parameters: json!({}),
+            seed: None,
+            status: "ok",
+            outputs: vec![path],
+        };
+        write_manifest(path, &rec)?;
+    }
+    Ok(())
+}

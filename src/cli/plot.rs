@@ -1,0 +1,158 @@
+//! PNG plots with an embedded font (DejaVu Sans), so no system fonts are needed.
+
+use plotters::prelude::*;
+use plotters::style::FontStyle;
+use std::path::Path;
+use std::sync::Once;
+
+fn register_font() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        // Failure only means missing text; the plot itself still renders.
+        let _ = plotters::style::register_font(
+            "sans-serif",
+            FontStyle::Normal,
+            dejavu::sans::regular(),
+        );
+    });
+}
+
+fn err(path: &Path, e: impl std::fmt::Display) -> String {
+    format!("cannot draw `{}`: {e}", path.display())
+}
+
+/// A curve `y(x)` with dashed vertical markers at `marks` (label, x), as the seed's figure 5.
+pub struct LinePlot<'a> {
+    pub title: &'a str,
+    pub x_label: &'a str,
+    pub y_label: &'a str,
+    pub x: &'a [f64],
+    pub y: &'a [f64],
+    pub marks: &'a [(String, f64)],
+}
+
+pub fn line_plot(path: &Path, p: &LinePlot) -> Result<(), String> {
+    register_font();
+    super::prepare_output(path)?;
+    let root = BitMapBackend::new(path, (1000, 600)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(path, e))?;
+    let (x0, x1) = bounds(p.x);
+    let (y0, y1) = bounds(p.y);
+    let pad = 0.05 * (y1 - y0).max(1e-12);
+    let mut chart = ChartBuilder::on(&root)
+        .caption(p.title, ("sans-serif", 24))
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(70)
+        .build_cartesian_2d(x0..x1, (y0 - pad)..(y1 + pad))
+        .map_err(|e| err(path, e))?;
+    chart
+        .configure_mesh()
+        .x_desc(p.x_label)
+        .y_desc(p.y_label)
+        .label_style(("sans-serif", 15))
+        .draw()
+        .map_err(|e| err(path, e))?;
+    chart
+        .draw_series(LineSeries::new(
+            p.x.iter().copied().zip(p.y.iter().copied()),
+            BLUE.stroke_width(2),
+        ))
+        .map_err(|e| err(path, e))?;
+    for (label, xm) in p.marks {
+        let line = vec![(*xm, y0 - pad), (*xm, y1 + pad)];
+        chart
+            .draw_series(DashedLineSeries::new(line, 8, 6, RED.stroke_width(1)))
+            .map_err(|e| err(path, e))?;
+        chart
+            .draw_series(std::iter::once(Text::new(
+                label.clone(),
+                (*xm, y1),
+                ("sans-serif", 14).into_font().color(&RED),
+            )))
+            .map_err(|e| err(path, e))?;
+    }
+    root.present().map_err(|e| err(path, e))
+}
+
+/// Histogram of `values` in `bins` equal bins, with dashed markers (figure 6).
+pub fn histogram(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    values: &[f64],
+    bins: usize,
+    marks: &[(String, f64)],
+) -> Result<(), String> {
+    register_font();
+    super::prepare_output(path)?;
+    let (x0, x1) = bounds(values);
+    let width = (x1 - x0).max(1e-12) / bins as f64;
+    let mut counts = vec![0u32; bins];
+    for v in values {
+        let b = (((v - x0) / width) as usize).min(bins - 1);
+        counts[b] += 1;
+    }
+    let top = f64::from(*counts.iter().max().unwrap_or(&1)) * 1.1;
+    let root = BitMapBackend::new(path, (1000, 600)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(path, e))?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 24))
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(70)
+        .build_cartesian_2d(x0..x1, 0.0..top)
+        .map_err(|e| err(path, e))?;
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .y_desc("samples")
+        .label_style(("sans-serif", 15))
+        .draw()
+        .map_err(|e| err(path, e))?;
+    chart
+        .draw_series(counts.iter().enumerate().map(|(i, &c)| {
+            let a = x0 + i as f64 * width;
+            Rectangle::new(
+                [(a, 0.0), (a + width, f64::from(c))],
+                BLUE.mix(0.6).filled(),
+            )
+        }))
+        .map_err(|e| err(path, e))?;
+    for (label, xm) in marks {
+        chart
+            .draw_series(DashedLineSeries::new(
+                vec![(*xm, 0.0), (*xm, top)],
+                8,
+                6,
+                RED.stroke_width(2),
+            ))
+            .map_err(|e| err(path, e))?;
+        chart
+            .draw_series(std::iter::once(Text::new(
+                label.clone(),
+                (*xm, top * 0.97),
+                ("sans-serif", 14).into_font().color(&RED),
+            )))
+            .map_err(|e| err(path, e))?;
+    }
+    root.present().map_err(|e| err(path, e))
+}
+
+fn bounds(v: &[f64]) -> (f64, f64) {
+    let lo = v
+        .iter()
+        .copied()
+        .filter(|x| x.is_finite())
+        .fold(f64::INFINITY, f64::min);
+    let hi = v
+        .iter()
+        .copied()
+        .filter(|x| x.is_finite())
+        .fold(f64::NEG_INFINITY, f64::max);
+    if lo.is_finite() && hi > lo {
+        (lo, hi)
+    } else {
+        (0.0, 1.0)
+    }
+}

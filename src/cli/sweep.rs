@@ -1,0 +1,122 @@
+//! `gearbox-nvh sweep [MODEL.json] --from 1000 --to 6000 --order 1 [--out CSV] [--plot PNG]`
+
+use super::manifest::{write_manifest, RunRecord};
+use super::plot::{line_plot, LinePlot};
+use super::{load_model, write_file};
+use clap::Args;
+use gearbox_nvh::analysis::sweep::sweep;
+use serde_json::json;
+use std::fmt::Write;
+use std::path::PathBuf;
+
+#[derive(Args)]
+pub struct SweepArgs {
+    /// Model file (default: the built-in benchmark).
+    pub model: Option<PathBuf>,
+    /// First pinion speed, rpm.
+    #[arg(long, default_value_t = 1000.0)]
+    pub from: f64,
+    /// Last pinion speed, rpm.
+    #[arg(long, default_value_t = 6000.0)]
+    pub to: f64,
+    /// Mesh order (1 = gear-mesh frequency).
+    #[arg(long, default_value_t = 1)]
+    pub order: u32,
+    /// Evenly spaced speeds before peak refinement.
+    #[arg(long, default_value_t = 501)]
+    pub points: usize,
+    /// CSV of rpm, frequency, panel u/v/a and level (with a manifest beside it).
+    #[arg(long, value_name = "CSV")]
+    pub out: Option<PathBuf>,
+    /// PNG of level against speed with the mode crossings marked.
+    #[arg(long, value_name = "PNG")]
+    pub plot: Option<PathBuf>,
+}
+
+fn check(a: &SweepArgs) -> Result<(), String> {
+    if !(a.from.is_finite() && a.to.is_finite() && a.from > 0.0 && a.to > a.from) {
+        return Err(format!(
+            "--from {} --to {}: need 0 < from < to (rpm)",
+            a.from, a.to
+        ));
+    }
+    if a.order == 0 {
+        return Err("--order must be at least 1".into());
+    }
+    if a.points < 3 {
+        return Err(format!("--points {}: need at least 3", a.points));
+    }
+    Ok(())
+}
+
+pub fn run(a: &SweepArgs) -> Result<(), String> {
+    check(a)?;
+    let loaded = load_model(a.model.as_deref())?;
+    let sw = sweep(&loaded.model, a.order, a.from, a.to, a.points);
+    for p in &sw.peaks {
+        println!(
+            "peak: {:.2} dB at {:.2} rpm ({:.2} Hz), panel u = {:.5e} m",
+            p.spl_db, p.rpm, p.frequency_hz, p.u
+        );
+    }
+    if let Some(m) = sw.maximum() {
+        println!("maximum: {:.3} dB at {:.1} rpm", m.spl_db, m.rpm);
+    }
+    for c in &sw.crossings {
+        println!("mode crossing at {c:.1} rpm");
+    }
+    let mut outputs = Vec::new();
+    if let Some(path) = &a.out {
+        let mut csv = String::from("rpm,frequency_hz,u_m,v_m_s,a_m_s2,spl_db\n");
+        for p in &sw.points {
+            let _ = writeln!(
+                csv,
+                "{},{},{},{},{},{}",
+                p.rpm, p.frequency_hz, p.u, p.v, p.a, p.spl_db
+            );
+        }
+        write_file(path, &csv)?;
+        outputs.push(path.as_path());
+    }
+    if let Some(path) = &a.plot {
+        let x: Vec<f64> = sw.points.iter().map(|p| p.rpm).collect();
+        let y: Vec<f64> = sw.points.iter().map(|p| p.spl_db).collect();
+        let marks: Vec<(String, f64)> = sw
+            .crossings
+            .iter()
+            .enumerate()
+            .map(|(i, &c)| (format!("mode {}", i + 1), c))
+            .collect();
+        let title = format!(
+            "Receiver level, order {} sweep ({})",
+            a.order,
+            loaded.model.spec().name
+        );
+        line_plot(
+            path,
+            &LinePlot {
+                title: &title,
+                x_label: "pinion speed [rpm]",
+                y_label: "level [dB re 20 uPa]",
+                x: &x,
+                y: &y,
+                marks: &marks,
+            },
+        )?;
+        outputs.push(path.as_path());
+    }
+    if let Some(first) = outputs.first() {
+        let max = sw.maximum();
+        let rec = RunRecord {
+            command: "sweep",
+            model: &loaded,
+            parameters: json!({ "from_rpm": a.from, "to_rpm": a.to, "order": a.order, "points": a.points,
+                "max_spl_db": max.map(|m| m.spl_db), "max_rpm": max.map(|m| m.rpm) }),
+            seed: None,
+            status: "ok",
+            outputs: outputs.clone(),
+        };
+        write_manifest(first, &rec)?;
+    }
+    Ok(())
+}
