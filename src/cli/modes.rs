@@ -32,13 +32,8 @@ pub fn run(a: &ModesArgs) -> Result<(), String> {
         print!(" {n:>12}");
     }
     println!();
-    for i in 0..modes.len() {
-        print!(
-            "{:>4} {:>12.3} {:>10.5}",
-            i + 1,
-            f[i],
-            modes.damping_ratio[i]
-        );
+    for (i, (fi, zi)) in f.iter().zip(&modes.damping_ratio).enumerate() {
+        print!("{:>4} {:>12.3} {:>10.5}", i + 1, fi, zi);
         for j in 0..s.dof() {
             print!(" {:>12.5}", modes.shapes[(j, i)]);
         }
