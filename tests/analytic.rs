@@ -79,8 +79,8 @@ fn two_dof_frequencies_match_the_characteristic_polynomial() {
     let c = k1 * k2;
     let disc = (b * b - 4.0 * a * c).sqrt();
     let l = [(-b - disc) / (2.0 * a), (-b + disc) / (2.0 * a)];
-    for i in 0..2 {
-        assert!(rel(modes.omega[i].powi(2), l[i]) < 1e-12, "mode {i}");
+    for (i, (w, li)) in modes.omega.iter().zip(l).enumerate() {
+        assert!(rel(w.powi(2), li) < 1e-12, "mode {i}");
     }
     // Orthogonality: Phi^T M Phi = I and Phi^T K Phi = diag(w^2).
     let phi = &modes.shapes;
