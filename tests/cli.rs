@@ -225,3 +225,50 @@ fn montecarlo_refuses_a_malformed_variation() {
         .unwrap();
     assert!(String::from_utf8_lossy(&run.stderr).contains("hsg_nope"));
 }
+
+#[test]
+fn montecarlo_with_variations_from_a_file_matches_the_command_line_form() {
+    let dir = scratch("mcfile");
+    let file = dir.join("vars.json");
+    std::fs::write(
+        &file,
+        r#"[{"name": "k34", "parameters": ["hsg_k34"], "sd": 0.08}]"#,
+    )
+    .unwrap();
+    let from_file = tool()
+        .args(["montecarlo", "--samples", "100", "--variations"])
+        .arg(&file)
+        .output()
+        .unwrap();
+    let from_args = tool()
+        .args([
+            "montecarlo",
+            "--samples",
+            "100",
+            "--vary",
+            "k34=hsg_k34:0.08",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        from_file.status.success(),
+        "{}",
+        String::from_utf8_lossy(&from_file.stderr)
+    );
+    assert_eq!(from_file.stdout, from_args.stdout);
+    std::fs::write(
+        &file,
+        r#"[{"name": "k34", "parameters": ["hsg_k34"], "sdev": 0.08}]"#,
+    )
+    .unwrap();
+    let bad = tool()
+        .args(["montecarlo", "--variations"])
+        .arg(&file)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(
+        err.contains("vars.json") && err.contains("[0]") && err.contains("sdev"),
+        "{err}"
+    );
+}
