@@ -5,6 +5,7 @@ pub mod benchmark;
 pub mod manifest;
 pub mod modes;
 pub mod montecarlo;
+pub mod package;
 pub mod plot;
 pub mod sweep;
 
@@ -34,6 +35,8 @@ pub enum Command {
     Sweep(sweep::SweepArgs),
     /// Seeded Monte Carlo propagation of relative parameter scatter.
     Montecarlo(montecarlo::MonteCarloArgs),
+    /// Write an FMI 2.0 Co-Simulation FMU for a model file (default: the benchmark).
+    Package(package::PackageArgs),
 }
 
 /// Run the parsed command; the error text is printed by `main`.
@@ -43,6 +46,7 @@ pub fn run(cli: Cli) -> Result<(), String> {
         Command::Modes(a) => modes::run(a),
         Command::Sweep(a) => sweep::run(a),
         Command::Montecarlo(a) => montecarlo::run(a),
+        Command::Package(a) => package::run(a),
     }
 }
 

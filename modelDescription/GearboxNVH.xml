@@ -1,0 +1,321 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="GearboxNVH" guid="{491bbbf1-fcf3-2a0f-0476-aeeea3784094}" description="Seed paper benchmark (section 9, table 10): pinion, gear, housing seat and radiating panel on the line of action." author="GearboxNVH" version="0.1.0" license="MIT OR Apache-2.0" generationTool="GearboxNVH 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="GearboxNVH" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+  <UnitDefinitions>
+    <Unit name="rpm">
+      <BaseUnit s="-1" rad="1" factor="0.10471975511965977"/>
+    </Unit>
+    <Unit name="N">
+      <BaseUnit kg="1" m="1" s="-2"/>
+    </Unit>
+    <Unit name="m">
+      <BaseUnit m="1"/>
+    </Unit>
+    <Unit name="N/m">
+      <BaseUnit kg="1" s="-2"/>
+    </Unit>
+    <Unit name="kg">
+      <BaseUnit kg="1"/>
+    </Unit>
+    <Unit name="1/s">
+      <BaseUnit s="-1"/>
+    </Unit>
+    <Unit name="s">
+      <BaseUnit s="1"/>
+    </Unit>
+    <Unit name="N.s/m">
+      <BaseUnit kg="1" s="-1"/>
+    </Unit>
+    <Unit name="rad">
+      <BaseUnit rad="1"/>
+    </Unit>
+    <Unit name="1"/>
+    <Unit name="kg/m3">
+      <BaseUnit kg="1" m="-3"/>
+    </Unit>
+    <Unit name="m/s">
+      <BaseUnit m="1" s="-1"/>
+    </Unit>
+    <Unit name="m2">
+      <BaseUnit m="2"/>
+    </Unit>
+    <Unit name="m/s2">
+      <BaseUnit m="1" s="-2"/>
+    </Unit>
+    <Unit name="Pa">
+      <BaseUnit kg="1" m="-1" s="-2"/>
+    </Unit>
+    <Unit name="dB"/>
+    <Unit name="J">
+      <BaseUnit kg="1" m="2" s="-2"/>
+    </Unit>
+  </UnitDefinitions>
+  <TypeDefinitions>
+    <SimpleType name="RotationalSpeed">
+      <Real quantity="RotationalSpeed" unit="rpm"/>
+    </SimpleType>
+    <SimpleType name="Force">
+      <Real quantity="Force" unit="N"/>
+    </SimpleType>
+    <SimpleType name="Length">
+      <Real quantity="Length" unit="m"/>
+    </SimpleType>
+    <SimpleType name="TranslationalStiffness">
+      <Real quantity="TranslationalStiffness" unit="N/m"/>
+    </SimpleType>
+    <SimpleType name="Mass">
+      <Real quantity="Mass" unit="kg"/>
+    </SimpleType>
+    <SimpleType name="InverseTime">
+      <Real quantity="InverseTime" unit="1/s"/>
+    </SimpleType>
+    <SimpleType name="Time">
+      <Real quantity="Time" unit="s"/>
+    </SimpleType>
+    <SimpleType name="TranslationalDamping">
+      <Real quantity="TranslationalDamping" unit="N.s/m"/>
+    </SimpleType>
+    <SimpleType name="Angle">
+      <Real quantity="Angle" unit="rad"/>
+    </SimpleType>
+    <SimpleType name="Ratio">
+      <Real quantity="Ratio" unit="1"/>
+    </SimpleType>
+    <SimpleType name="Density">
+      <Real quantity="Density" unit="kg/m3"/>
+    </SimpleType>
+    <SimpleType name="Velocity">
+      <Real quantity="Velocity" unit="m/s"/>
+    </SimpleType>
+    <SimpleType name="Area">
+      <Real quantity="Area" unit="m2"/>
+    </SimpleType>
+    <SimpleType name="Acceleration">
+      <Real quantity="Acceleration" unit="m/s2"/>
+    </SimpleType>
+    <SimpleType name="Pressure">
+      <Real quantity="Pressure" unit="Pa"/>
+    </SimpleType>
+    <SimpleType name="SoundPressureLevel">
+      <Real quantity="SoundPressureLevel" unit="dB"/>
+    </SimpleType>
+    <SimpleType name="Energy">
+      <Real quantity="Energy" unit="J"/>
+    </SimpleType>
+    <SimpleType name="ContactState" description="1 drive flank, 0 free flight, -1 back flank">
+      <Integer min="-1" max="1"/>
+    </SimpleType>
+    <SimpleType name="EventCount" description="number of contact changes">
+      <Integer min="0"/>
+    </SimpleType>
+    <SimpleType name="SolverMethod" description="0 explicit Runge-Kutta pair, 1 A-stable implicit method">
+      <Integer min="0" max="1"/>
+    </SimpleType>
+  </TypeDefinitions>
+  <LogCategories>
+    <Category name="logEvents" description="contact events (mesh flank changes) found during a communication step"/>
+    <Category name="logStatusWarning" description="messages of calls that return fmi2Warning"/>
+    <Category name="logStatusDiscard" description="messages of calls that return fmi2Discard (solver failure in fmi2DoStep)"/>
+    <Category name="logStatusError" description="messages of calls that return fmi2Error (always reported)"/>
+    <Category name="logStatusFatal" description="messages of calls that return fmi2Fatal (always reported)"/>
+    <Category name="logCalls" description="every call of the FMI API with its arguments"/>
+    <Category name="logAll" description="all of the above"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0.0" stopTime="0.2" tolerance="1e-8" stepSize="1e-5"/>
+  <ModelVariables>
+    <ScalarVariable name="op_speed" valueReference="1" description="pinion speed" causality="input" variability="continuous">
+      <Real declaredType="RotationalSpeed" unit="rpm" start="3000.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="op_mesh_load" valueReference="2" description="static mesh force F0 along the line of action" causality="input" variability="continuous">
+      <Real declaredType="Force" unit="N" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="gr_te_ext" valueReference="3" description="transmission error streamed by the master" causality="input" variability="continuous">
+      <Real declaredType="Length" unit="m" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="gr_km_ext" valueReference="4" description="mesh stiffness streamed by the master" causality="input" variability="continuous">
+      <Real declaredType="TranslationalStiffness" unit="N/m" start="1.2e9"/>
+    </ScalarVariable>
+    <ScalarVariable name="gr_pinion_mass" valueReference="5" description="mass of coordinate gr_pinion" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="Mass" unit="kg" start="1.8"/>
+    </ScalarVariable>
+    <ScalarVariable name="gr_gear_mass" valueReference="6" description="mass of coordinate gr_gear" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="Mass" unit="kg" start="2.4"/>
+    </ScalarVariable>
+    <ScalarVariable name="hsg_seat_mass" valueReference="7" description="mass of coordinate hsg_seat" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="Mass" unit="kg" start="12.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="hsg_panel_mass" valueReference="8" description="mass of coordinate hsg_panel" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="Mass" unit="kg" start="25.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="brg_k1" valueReference="9" description="stiffness between gr_pinion and ground" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="TranslationalStiffness" unit="N/m" start="3e8"/>
+    </ScalarVariable>
+    <ScalarVariable name="brg_k23" valueReference="10" description="stiffness between gr_gear and hsg_seat" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="TranslationalStiffness" unit="N/m" start="2e8"/>
+    </ScalarVariable>
+    <ScalarVariable name="hsg_k34" valueReference="11" description="stiffness between hsg_seat and hsg_panel" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="TranslationalStiffness" unit="N/m" start="4e8"/>
+    </ScalarVariable>
+    <ScalarVariable name="hsg_k4" valueReference="12" description="stiffness between hsg_panel and ground" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="TranslationalStiffness" unit="N/m" start="1.5e8"/>
+    </ScalarVariable>
+    <ScalarVariable name="hsg_alpha" valueReference="13" description="Rayleigh mass-proportional damping" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="InverseTime" unit="1/s" start="84.97"/>
+    </ScalarVariable>
+    <ScalarVariable name="hsg_beta" valueReference="14" description="Rayleigh stiffness-proportional damping" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="Time" unit="s" start="2.864e-6"/>
+    </ScalarVariable>
+    <ScalarVariable name="gr_k_mean" valueReference="15" description="mean mesh stiffness k_bar" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="TranslationalStiffness" unit="N/m" start="1.2e9"/>
+    </ScalarVariable>
+    <ScalarVariable name="gr_c_mesh" valueReference="16" description="mesh damping c_m" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="TranslationalDamping" unit="N.s/m" start="3436.8"/>
+    </ScalarVariable>
+    <ScalarVariable name="gr_backlash" valueReference="17" description="total backlash b" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="Length" unit="m" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="gr_force_amp" valueReference="18" description="equivalent harmonic mesh force (peak)" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="Force" unit="N" start="100.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="gr_te_mean" valueReference="19" description="mean transmission error e0" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="Length" unit="m" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="gr_te_amp[1]" valueReference="20" description="TE amplitude, mesh harmonic 1" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="Length" unit="m" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="gr_te_phase[1]" valueReference="21" description="TE phase, mesh harmonic 1" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="Angle" unit="rad" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="gr_km_rel[1]" valueReference="22" description="relative mesh-stiffness amplitude, harmonic 1" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="Ratio" unit="1" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="gr_km_phase[1]" valueReference="23" description="mesh-stiffness phase, harmonic 1" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="Angle" unit="rad" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="ac_rho" valueReference="24" description="density of the acoustic medium" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="Density" unit="kg/m3" start="1.21"/>
+    </ScalarVariable>
+    <ScalarVariable name="ac_c" valueReference="25" description="speed of sound" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="Velocity" unit="m/s" start="343.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="ac_panel_area" valueReference="26" description="radiating area driven by hsg_panel" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="Area" unit="m2" start="0.08"/>
+    </ScalarVariable>
+    <ScalarVariable name="ac_mic_distance" valueReference="27" description="distance of receiver ac_mic from the radiators" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="Length" unit="m" start="1.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="sol_rtol" valueReference="28" description="relative tolerance of the transient solver (fmi2SetupExperiment&apos;s tolerance overrides it when defined)" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="Ratio" unit="1" start="1e-8"/>
+    </ScalarVariable>
+    <ScalarVariable name="sol_atol" valueReference="29" description="absolute tolerance of the transient solver" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="Length" unit="m" start="1e-14"/>
+    </ScalarVariable>
+    <ScalarVariable name="sol_max_step" valueReference="30" description="largest internal step of the transient solver" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="Time" unit="s" start="1e-5"/>
+    </ScalarVariable>
+    <ScalarVariable name="sol_method" valueReference="31" description="integration method: 0 explicit embedded Runge-Kutta pair, 1 A-stable implicit method (stiff models)" causality="parameter" variability="fixed" initial="exact">
+      <Integer declaredType="SolverMethod" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="gr_pinion_u" valueReference="32" description="displacement of gr_pinion" causality="output" variability="continuous" initial="calculated">
+      <Real declaredType="Length" unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="gr_pinion_v" valueReference="33" description="velocity of gr_pinion" causality="output" variability="continuous" initial="calculated">
+      <Real declaredType="Velocity" unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="gr_pinion_a" valueReference="34" description="acceleration of gr_pinion" causality="output" variability="continuous" initial="calculated">
+      <Real declaredType="Acceleration" unit="m/s2"/>
+    </ScalarVariable>
+    <ScalarVariable name="gr_gear_u" valueReference="35" description="displacement of gr_gear" causality="output" variability="continuous" initial="calculated">
+      <Real declaredType="Length" unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="gr_gear_v" valueReference="36" description="velocity of gr_gear" causality="output" variability="continuous" initial="calculated">
+      <Real declaredType="Velocity" unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="gr_gear_a" valueReference="37" description="acceleration of gr_gear" causality="output" variability="continuous" initial="calculated">
+      <Real declaredType="Acceleration" unit="m/s2"/>
+    </ScalarVariable>
+    <ScalarVariable name="hsg_seat_u" valueReference="38" description="displacement of hsg_seat" causality="output" variability="continuous" initial="calculated">
+      <Real declaredType="Length" unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="hsg_seat_v" valueReference="39" description="velocity of hsg_seat" causality="output" variability="continuous" initial="calculated">
+      <Real declaredType="Velocity" unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="hsg_seat_a" valueReference="40" description="acceleration of hsg_seat" causality="output" variability="continuous" initial="calculated">
+      <Real declaredType="Acceleration" unit="m/s2"/>
+    </ScalarVariable>
+    <ScalarVariable name="hsg_panel_u" valueReference="41" description="displacement of hsg_panel" causality="output" variability="continuous" initial="calculated">
+      <Real declaredType="Length" unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="hsg_panel_v" valueReference="42" description="velocity of hsg_panel" causality="output" variability="continuous" initial="calculated">
+      <Real declaredType="Velocity" unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="hsg_panel_a" valueReference="43" description="acceleration of hsg_panel" causality="output" variability="continuous" initial="calculated">
+      <Real declaredType="Acceleration" unit="m/s2"/>
+    </ScalarVariable>
+    <ScalarVariable name="gr_dte" valueReference="44" description="mesh compression delta (dynamic transmission error)" causality="output" variability="continuous" initial="calculated">
+      <Real declaredType="Length" unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="gr_mesh_force" valueReference="45" description="mesh force F_m" causality="output" variability="continuous" initial="calculated">
+      <Real declaredType="Force" unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="gr_contact" valueReference="46" description="1 drive flank, 0 free flight, -1 back flank" causality="output" variability="discrete" initial="calculated">
+      <Integer declaredType="ContactState"/>
+    </ScalarVariable>
+    <ScalarVariable name="gr_contact_events" valueReference="47" description="contact changes since the start" causality="output" variability="discrete" initial="calculated">
+      <Integer declaredType="EventCount"/>
+    </ScalarVariable>
+    <ScalarVariable name="ac_p" valueReference="48" description="receiver pressure" causality="output" variability="continuous" initial="calculated">
+      <Real declaredType="Pressure" unit="Pa"/>
+    </ScalarVariable>
+    <ScalarVariable name="ac_spl_fast" valueReference="49" description="receiver level, exponential fast weighting" causality="output" variability="continuous" initial="calculated">
+      <Real declaredType="SoundPressureLevel" unit="dB"/>
+    </ScalarVariable>
+    <ScalarVariable name="sol_energy_residual" valueReference="50" description="energy balance residual" causality="output" variability="continuous" initial="calculated">
+      <Real declaredType="Energy" unit="J"/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="32"/>
+      <Unknown index="33"/>
+      <Unknown index="34"/>
+      <Unknown index="35"/>
+      <Unknown index="36"/>
+      <Unknown index="37"/>
+      <Unknown index="38"/>
+      <Unknown index="39"/>
+      <Unknown index="40"/>
+      <Unknown index="41"/>
+      <Unknown index="42"/>
+      <Unknown index="43"/>
+      <Unknown index="44"/>
+      <Unknown index="45"/>
+      <Unknown index="46"/>
+      <Unknown index="47"/>
+      <Unknown index="48"/>
+      <Unknown index="49"/>
+      <Unknown index="50"/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="32"/>
+      <Unknown index="33"/>
+      <Unknown index="34"/>
+      <Unknown index="35"/>
+      <Unknown index="36"/>
+      <Unknown index="37"/>
+      <Unknown index="38"/>
+      <Unknown index="39"/>
+      <Unknown index="40"/>
+      <Unknown index="41"/>
+      <Unknown index="42"/>
+      <Unknown index="43"/>
+      <Unknown index="44"/>
+      <Unknown index="45"/>
+      <Unknown index="46"/>
+      <Unknown index="47"/>
+      <Unknown index="48"/>
+      <Unknown index="49"/>
+      <Unknown index="50"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>

@@ -1,0 +1,89 @@
+//! `gearbox-nvh package [MODEL.json] [-o OUT.fmu] [--library PATH]`: write an FMI 2.0
+//! Co-Simulation FMU for a model file (the built-in benchmark when none is named).
+//!
+//! The shared library is the crate's cdylib, `libgearbox_nvh.so`. Without `--library` it is
+//! taken from the directory of the running executable (cargo puts both into `target/release/`
+//! or `target/debug/`, so `cargo build --release && target/release/gearbox-nvh package` works).
+//! For the glibc 2.17 baseline, build it with
+//! `cargo zigbuild --release --lib --target x86_64-unknown-linux-gnu.2.17` and pass
+//! `--library target/x86_64-unknown-linux-gnu/release/libgearbox_nvh.so` (see ci/build-fmu.sh).
+//! The default output is `target/fmu/<modelIdentifier>.fmu` relative to the current directory.
+
+use super::load_model;
+use clap::Args;
+use gearbox_nvh::fmi::package::{collect_licenses, write_fmu, FmuContents, LIBRARY_FILE};
+use gearbox_nvh::model::BENCHMARK_JSON;
+use std::path::{Path, PathBuf};
+
+#[derive(Args)]
+pub struct PackageArgs {
+    /// Model file to package (default: the built-in benchmark).
+    #[arg(value_name = "MODEL.json")]
+    pub model: Option<PathBuf>,
+    /// Output FMU (default: target/fmu/<modelIdentifier>.fmu).
+    #[arg(short = 'o', long = "output", value_name = "OUT.fmu")]
+    pub output: Option<PathBuf>,
+    /// The cdylib to ship (default: libgearbox_nvh.so next to this executable).
+    #[arg(long, value_name = "PATH")]
+    pub library: Option<PathBuf>,
+    /// Skip collecting crate licences with `cargo metadata` (documentation/licenses/ then only
+    /// holds a note saying so).
+    #[arg(long)]
+    pub no_licenses: bool,
+}
+
+fn default_library() -> Result<PathBuf, String> {
+    let exe = std::env::current_exe().map_err(|e| format!("cannot locate the executable: {e}"))?;
+    let dir = exe.parent().ok_or("executable has no directory")?;
+    // Integration tests run from target/<profile>/deps.
+    for d in [dir, dir.parent().unwrap_or(dir)] {
+        let p = d.join(LIBRARY_FILE);
+        if p.is_file() {
+            return Ok(p);
+        }
+    }
+    Err(format!(
+        "{LIBRARY_FILE} not found next to {} (build it with `cargo build --release`, or pass --library)",
+        exe.display()
+    ))
+}
+
+pub fn run(a: &PackageArgs) -> Result<(), String> {
+    let loaded = load_model(a.model.as_deref())?;
+    let text = match &a.model {
+        Some(p) => std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?,
+        None => BENCHMARK_JSON.to_string(),
+    };
+    let library = match &a.library {
+        Some(l) => l.clone(),
+        None => default_library()?,
+    };
+    let id = loaded.model.spec().name.clone();
+    let out = a
+        .output
+        .clone()
+        .unwrap_or_else(|| Path::new("target").join("fmu").join(format!("{id}.fmu")));
+    let licenses = if a.no_licenses {
+        None
+    } else {
+        Some(collect_licenses(Path::new(env!("CARGO_MANIFEST_DIR"))).map_err(|e| {
+            format!("collecting the licences of the compiled-in crates: {e} (use --no-licenses to skip)")
+        })?)
+    };
+    write_fmu(
+        &FmuContents {
+            model: &loaded.model,
+            model_json: &text,
+            library: &library,
+            licenses,
+        },
+        &out,
+    )?;
+    println!(
+        "{} (model {}, library {})",
+        out.display(),
+        loaded.source,
+        library.display()
+    );
+    Ok(())
+}
