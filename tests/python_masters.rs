@@ -1,0 +1,107 @@
+//! Runs the Python master tests (tests/python, pytest) against a freshly packaged FMU: fmpy
+//! (validate, simulate with inputs, agreement with the library's transient), libcosimpy and
+//! fmu-manipulation-toolbox's `fmutool -check`.
+//!
+//! Needs the virtual environment of ci/setup-python.sh at `.venv/`. Without it the test is
+//! skipped with a message, except when `CI=true`, where it fails.
+
+mod common;
+
+use gearbox_nvh::fmi::package::{write_fmu, FmuContents};
+use gearbox_nvh::model::{Model, BENCHMARK_JSON};
+use gearbox_nvh::transient::{Input, Simulator, SolverOptions};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn python() -> Option<PathBuf> {
+    let p = root().join(".venv/bin/python");
+    if p.is_file() {
+        return Some(p);
+    }
+    if std::env::var("CI").as_deref() == Ok("true") {
+        panic!(".venv/bin/python missing: CI must run ci/setup-python.sh first");
+    }
+    eprintln!("SKIPPED: .venv missing (run ci/setup-python.sh)");
+    None
+}
+
+/// Package the benchmark from the cdylib of this build.
+fn fresh_fmu(dir: &Path) -> PathBuf {
+    let out = dir.join("GearboxNVH.fmu");
+    write_fmu(
+        &FmuContents {
+            model: &Model::benchmark(),
+            model_json: BENCHMARK_JSON,
+            library: &common::library_path(),
+            licenses: None,
+        },
+        &out,
+    )
+    .unwrap();
+    out
+}
+
+/// The library's own transient at 3000 rpm on a 1e-4 s grid: the reference for fmpy.
+fn reference_csv(dir: &Path) -> PathBuf {
+    let model = Model::benchmark();
+    let specs = Simulator::output_specs(&model);
+    let mut sim = Simulator::new(&model, &SolverOptions::default()).unwrap();
+    sim.set_time(0.0);
+    sim.set_input(Input::Speed, 3000.0);
+    let h = 1e-4;
+    let mut text = String::from("time");
+    for s in &specs {
+        text.push(',');
+        text.push_str(&s.name);
+    }
+    text.push('\n');
+    let mut row = |t: f64, y: &[f64]| {
+        text.push_str(&format!("{t:e}"));
+        for v in y {
+            text.push_str(&format!(",{v:e}"));
+        }
+        text.push('\n');
+    };
+    row(0.0, sim.outputs());
+    for n in 1..=500 {
+        let t = n as f64 * h;
+        sim.advance_to(t).unwrap();
+        row(t, sim.outputs());
+    }
+    let path = dir.join("ref_3000rpm.csv");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn pytest(marker: &str) {
+    let Some(py) = python() else { return };
+    let dir = root()
+        .join("target/test-fmu")
+        .join(marker.replace(' ', "_"));
+    std::fs::create_dir_all(&dir).unwrap();
+    let fmu = fresh_fmu(&dir);
+    let csv = reference_csv(&dir);
+    let status = Command::new(py)
+        .args(["-m", "pytest", "-q", "-p", "no:cacheprovider", "-m", marker])
+        .arg(root().join("tests/python"))
+        .env("GNVH_FMU", &fmu)
+        .env("GNVH_REF_CSV", &csv)
+        .status()
+        .expect("run pytest");
+    assert!(status.success(), "pytest -m '{marker}' failed");
+}
+
+#[test]
+fn python_masters_fmpy_libcosim_fmutool() {
+    pytest("not solver");
+}
+
+#[test]
+#[ignore = "waits for the transient solver (issue 3): steady panel amplitude 1.3914e-7 m in fmpy and libcosim"]
+fn python_masters_reproduce_the_steady_panel_amplitude() {
+    pytest("solver");
+}
