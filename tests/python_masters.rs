@@ -51,6 +51,9 @@ fn reference_csv(dir: &Path) -> PathBuf {
     let specs = Simulator::output_specs(&model);
     let mut sim = Simulator::new(&model, &SolverOptions::default()).unwrap();
     sim.set_time(0.0);
+    for s in Simulator::input_specs(&model) {
+        sim.set_input(s.input, s.start);
+    }
     sim.set_input(Input::Speed, 3000.0);
     let h = 1e-4;
     let mut text = String::from("time");
