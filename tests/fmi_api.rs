@@ -763,3 +763,67 @@ fn input_and_output_derivatives() {
     assert_eq!(d[1].to_bits(), f.get1("hsg_panel_a").to_bits());
     assert!(d[2].is_finite());
 }
+
+#[test]
+fn omsimulator_habits_parameters_in_initialization_mode_state_every_step_input_derivatives() {
+    let api = Api::load();
+    // reference: plain stepping with a ramped speed given as value + derivative per step
+    let run = |save_restore: bool| {
+        let f = Fmu::new(&api);
+        assert_eq!(f.setup(0.0), OK);
+        assert_eq!(f.enter(), OK);
+        assert_eq!(f.set1("hsg_k4", 1.5e8), OK); // parameters only in initialization mode
+        assert_eq!(f.exit(), OK);
+        let h = 1e-4;
+        let speed = vr("op_speed");
+        let mut out = Vec::new();
+        for n in 0..50 {
+            let t = n as f64 * h;
+            assert_eq!(f.set1("op_speed", 3000.0 + 1e4 * t), OK);
+            unsafe {
+                assert_eq!(
+                    (api.set_input_derivatives)(f.c, &speed, 1, [1].as_ptr(), [1e4].as_ptr()),
+                    OK
+                );
+            }
+            if save_restore {
+                // adaptive masters save the state, try a step, restore and redo it
+                let mut st: *mut c_void = null_mut();
+                unsafe { assert_eq!((api.get_fmu_state)(f.c, &mut st), OK) };
+                assert_eq!(f.step(t, h), OK);
+                unsafe {
+                    assert_eq!((api.set_fmu_state)(f.c, st), OK);
+                    assert_eq!((api.free_fmu_state)(f.c, &mut st), OK);
+                }
+            }
+            assert_eq!(f.step(t, h), OK);
+            out.push(bits(&f.outputs()));
+        }
+        out
+    };
+    assert_eq!(run(true), run(false));
+}
+
+#[test]
+#[ignore = "waits for the transient solver (issue 3): the placeholder never fails"]
+fn solver_failure_in_do_step_returns_discard_with_last_successful_time() {
+    let api = Api::load();
+    let f = Fmu::new(&api);
+    // tolerances no step can meet: the solver stops with a step-size underflow
+    assert_eq!(f.set1("sol_rtol", 1e-300), OK);
+    assert_eq!(f.set1("sol_atol", 1e-300), OK);
+    f.init();
+    let s = f.step(0.0, 1e-3);
+    assert_eq!(s, DISCARD, "{:?}", f.log.take());
+    let mut t_last = f64::NAN;
+    let mut terminated: c_int = 0;
+    unsafe {
+        assert_eq!((api.get_real_status)(f.c, 2, &mut t_last), OK);
+        assert_eq!((api.get_boolean_status)(f.c, 3, &mut terminated), OK);
+    }
+    assert!((0.0..1e-3).contains(&t_last), "{t_last}");
+    assert_eq!(terminated, 1);
+    assert_eq!(f.step(t_last, 1e-3), ERROR); // StepFailed: no further steps
+    assert!(f.get1("hsg_panel_u").is_finite());
+    assert_eq!(unsafe { (api.terminate)(f.c) }, OK);
+}

@@ -167,7 +167,10 @@ impl VariableTable {
                 binding: Binding::Input(i, s.input),
             });
         }
-        for p in params::parameters(spec) {
+        let model_params = params::parameters(spec);
+        // Solver controls the model file itself declares as parameters are not repeated.
+        let declared = |name: &str| model_params.iter().any(|p| p.name == name);
+        for p in model_params.clone() {
             if is_input_name(&p.name) {
                 continue;
             }
@@ -193,6 +196,9 @@ impl VariableTable {
             ("sol_max_step", "s", "largest internal step of the transient solver", o.max_step, SolverField::MaxStep),
         ];
         for (name, unit, d, start, f) in solver {
+            if declared(name) {
+                continue;
+            }
             push(Variable {
                 vr: 0,
                 name: name.into(),
@@ -208,7 +214,8 @@ impl VariableTable {
                 binding: Binding::Solver(f),
             });
         }
-        push(Variable {
+        if !declared("sol_method") {
+            push(Variable {
             vr: 0,
             name: "sol_method".into(),
             description: "integration method: 0 explicit embedded Runge-Kutta pair, 1 A-stable implicit method (stiff models)".into(),
@@ -222,6 +229,7 @@ impl VariableTable {
             max: Some(1.0),
             binding: Binding::Solver(SolverField::Method),
         });
+        }
         let outputs = Simulator::output_specs(model);
         let n_outputs = outputs.len();
         let mut output_derivatives = Vec::with_capacity(n_outputs);
