@@ -88,11 +88,15 @@ fn pytest(marker: &str) {
     std::fs::create_dir_all(&dir).unwrap();
     let fmu = fresh_fmu(&dir);
     let csv = reference_csv(&dir);
+    let cc = dir.join("cross-check");
+    let _ = std::fs::remove_dir_all(&cc);
+    gearbox_nvh::fmi::crosscheck::export(&cc, &common::library_path()).unwrap();
     let status = Command::new(py)
         .args(["-m", "pytest", "-q", "-p", "no:cacheprovider", "-m", marker])
         .arg(root().join("tests/python"))
         .env("GNVH_FMU", &fmu)
         .env("GNVH_REF_CSV", &csv)
+        .env("GNVH_CROSS_CHECK", &cc)
         .status()
         .expect("run pytest");
     assert!(status.success(), "pytest -m '{marker}' failed");

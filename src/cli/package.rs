@@ -30,6 +30,10 @@ pub struct PackageArgs {
     /// holds a note saying so).
     #[arg(long)]
     pub no_licenses: bool,
+    /// Instead of one FMU, write the FMI cross-check tree (benchmark, backlash, run-up FMUs with
+    /// `_ref.csv`, `_ref.opt`, `_in.csv`) under DIR/fmus/2.0/cs/linux64/GearboxNVH/<version>/.
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["model", "output"])]
+    pub cross_check: Option<PathBuf>,
 }
 
 fn default_library() -> Result<PathBuf, String> {
@@ -49,6 +53,16 @@ fn default_library() -> Result<PathBuf, String> {
 }
 
 pub fn run(a: &PackageArgs) -> Result<(), String> {
+    if let Some(dir) = &a.cross_check {
+        let library = match &a.library {
+            Some(l) => l.clone(),
+            None => default_library()?,
+        };
+        for d in gearbox_nvh::fmi::crosscheck::export(dir, &library)? {
+            println!("{}", d.display());
+        }
+        return Ok(());
+    }
     let loaded = load_model(a.model.as_deref())?;
     let text = match &a.model {
         Some(p) => std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?,

@@ -2,6 +2,7 @@
 //! instance with its state machine, and the exported C API (`ffi`, the only module of the crate
 //! that contains `unsafe`).
 
+pub mod crosscheck;
 pub mod description;
 pub mod ffi;
 pub mod instance;
