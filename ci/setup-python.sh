@@ -9,4 +9,4 @@ if [ ! -x .venv/bin/python ]; then
 fi
 .venv/bin/python -m pip install --quiet --upgrade pip
 .venv/bin/python -m pip install --quiet -r ci/requirements-python.txt
-.venv/bin/python -c "import fmpy, libcosimpy, fmu_manipulation_toolbox, pytest, numpy, scipy, ziglang; print('python masters ready')"
+.venv/bin/python -c "import fmpy, libcosimpy, fmu_manipulation_toolbox, pytest, numpy, scipy, matplotlib, ziglang; print('python masters ready')"

@@ -115,3 +115,22 @@ def test_fmpy_steady_panel_amplitude_at_3000_rpm(fmu):
     n = int(round(periods / f_m / 1e-5))
     amp = _amplitude(r["time"][-n:], r["hsg_panel_u"][-n:], f_m)
     assert amp == pytest.approx(1.3914e-7, rel=5e-4)
+
+
+def test_runup_example_runs(fmu, tmp_path):
+    import pathlib
+    import subprocess
+    import sys
+    root = pathlib.Path(__file__).resolve().parents[2]
+    exe = root / "target/release/gearbox-nvh"
+    if not exe.is_file():
+        pytest.skip("target/release/gearbox-nvh not built")
+    p = subprocess.run([sys.executable, str(root / "examples/fmpy_runup.py"), "--fmu", fmu, "--exe", str(exe),
+                        "--duration", "0.05", "--rate", "20000", "--out-dir", str(tmp_path)],
+                       capture_output=True, text=True)
+    assert p.returncode == 0, p.stdout + p.stderr
+    for f in ["runup.csv", "runup.wav"]:
+        assert (tmp_path / f).stat().st_size > 0
+    import wave
+    with wave.open(str(tmp_path / "runup.wav")) as w:
+        assert w.getframerate() == 20000 and w.getnframes() >= 1000
