@@ -543,7 +543,10 @@ impl Instance {
                 self.d.dirty = true;
             }
             Binding::Input(k, input) => {
+                // A new input value starts a new interpolation segment: its derivatives are
+                // cleared until the master sets them again (fmi2SetRealInputDerivatives).
                 self.d.inputs[k] = v;
+                self.d.input_derivatives[k] = [0.0; 2];
                 if !self.d.dirty {
                     if let Some(s) = self.d.sim.as_mut() {
                         s.set_input(input, v);
@@ -590,37 +593,49 @@ impl Instance {
 
     // ----- derivatives ---------------------------------------------------------------------
 
+    /// Check one input-derivative entry; returns (input index, input).
+    fn input_derivative_target(
+        &self,
+        vr: u32,
+        order: i32,
+        value: f64,
+    ) -> FmiResult<(usize, crate::transient::Input)> {
+        let i = self.var(vr, VarType::Real)?;
+        let var = &self.table.vars[i];
+        let Binding::Input(j, input) = var.binding else {
+            return Err(error(format!(
+                "{} (value reference {vr}) is not an input; derivatives can only be set for inputs",
+                var.name
+            )));
+        };
+        if !(1..=2).contains(&order) {
+            return Err(error(format!(
+                "{}: derivative order {order} not supported (1 or 2)",
+                var.name
+            )));
+        }
+        if !value.is_finite() {
+            return Err(error(format!(
+                "{}: derivative value {value} is not finite",
+                var.name
+            )));
+        }
+        Ok((j, input))
+    }
+
+    /// All entries are checked first, then all are applied (no partial effect, no allocation).
     pub fn set_real_input_derivatives(
         &mut self,
         vr: &[u32],
         order: &[i32],
         values: &[f64],
     ) -> FmiResult {
-        let mut targets = Vec::with_capacity(vr.len());
-        for (k, &r) in vr.iter().enumerate() {
-            let i = self.var(r, VarType::Real)?;
-            let var = &self.table.vars[i];
-            let Binding::Input(j, input) = var.binding else {
-                return Err(error(format!(
-                    "{} (value reference {r}) is not an input; derivatives can only be set for inputs",
-                    var.name
-                )));
-            };
-            if !(1..=2).contains(&order[k]) {
-                return Err(error(format!(
-                    "{}: derivative order {} not supported (1 or 2)",
-                    var.name, order[k]
-                )));
-            }
-            if !values[k].is_finite() {
-                return Err(error(format!(
-                    "{}: derivative value {} is not finite",
-                    var.name, values[k]
-                )));
-            }
-            targets.push((j, input, order[k], values[k]));
+        for k in 0..vr.len() {
+            self.input_derivative_target(vr[k], order[k], values[k])?;
         }
-        for (j, input, o, v) in targets {
+        for k in 0..vr.len() {
+            let (j, input) = self.input_derivative_target(vr[k], order[k], values[k])?;
+            let (o, v) = (order[k], values[k]);
             self.d.input_derivatives[j][o as usize - 1] = v;
             if !self.d.dirty {
                 if let Some(s) = self.d.sim.as_mut() {
