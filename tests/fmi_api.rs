@@ -2,8 +2,8 @@
 //! state machine, bad arguments, logging, FMU state, reset, resource URIs, step sizes.
 #![allow(unsafe_code)]
 
-mod common;
-use common::*;
+mod fmi_common;
+use fmi_common::*;
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::ptr::{null, null_mut};
 

@@ -2,7 +2,7 @@
 //! FMU, parses the modelDescription with its own schema, loads the library and runs it.
 //! The results equal the library's own transient on the same communication grid.
 
-mod common;
+mod fmi_common;
 
 use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{CoSimulation, Common};
@@ -22,7 +22,7 @@ fn fmu_path() -> PathBuf {
         &FmuContents {
             model: &Model::benchmark(),
             model_json: BENCHMARK_JSON,
-            library: &common::library_path(),
+            library: &fmi_common::library_path(),
             licenses: None,
         },
         &out,

@@ -2,8 +2,8 @@
 //! no memory growth over many instantiate/free cycles, unload and reload in one process.
 #![allow(unsafe_code)]
 
-mod common;
-use common::*;
+mod fmi_common;
+use fmi_common::*;
 
 /// Run an instance at `rpm` for `steps` steps and return every output's bits after each step.
 fn run(api: &Api, rpm: f64, steps: usize) -> Vec<u64> {

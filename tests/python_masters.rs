@@ -5,7 +5,7 @@
 //! Needs the virtual environment of ci/setup-python.sh at `.venv/`. Without it the test is
 //! skipped with a message, except when `CI=true`, where it fails.
 
-mod common;
+mod fmi_common;
 
 use gearbox_nvh::fmi::package::{write_fmu, FmuContents};
 use gearbox_nvh::model::{Model, BENCHMARK_JSON};
@@ -36,7 +36,7 @@ fn fresh_fmu(dir: &Path) -> PathBuf {
         &FmuContents {
             model: &Model::benchmark(),
             model_json: BENCHMARK_JSON,
-            library: &common::library_path(),
+            library: &fmi_common::library_path(),
             licenses: None,
         },
         &out,
@@ -90,7 +90,7 @@ fn pytest(marker: &str) {
     let csv = reference_csv(&dir);
     let cc = dir.join("cross-check");
     let _ = std::fs::remove_dir_all(&cc);
-    gearbox_nvh::fmi::crosscheck::export(&cc, &common::library_path()).unwrap();
+    gearbox_nvh::fmi::crosscheck::export(&cc, &fmi_common::library_path()).unwrap();
     let status = Command::new(py)
         .args(["-m", "pytest", "-q", "-p", "no:cacheprovider", "-m", marker])
         .arg(root().join("tests/python"))
