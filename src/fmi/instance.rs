@@ -327,7 +327,10 @@ impl Instance {
                 return Err(error(format!("tolerance {tol} is not a positive number")));
             }
             if !self.d.rtol_set_by_master {
-                self.d.options.rtol = tol;
+                match self.table.by_name("sol_rtol").map(|v| v.binding) {
+                    Some(Binding::Param(t)) => params::set(&mut self.d.spec, t, tol),
+                    _ => self.d.options.rtol = tol,
+                }
                 self.d.dirty = true;
             }
         }
@@ -360,6 +363,12 @@ impl Instance {
         Ok(Status::Ok)
     }
 
+    /// The solver options a simulator of `model` runs with. Solver controls that the FMU
+    /// itself declares (Binding::Solver) live in `d.options`.
+    fn options_for(_model: &Model, own: &SolverOptions) -> SolverOptions {
+        own.clone()
+    }
+
     /// Build the simulator from the current parameters if they changed.
     fn ensure_sim(&mut self) -> FmiResult<()> {
         if self.d.sim.is_some() && !self.d.dirty {
@@ -367,7 +376,8 @@ impl Instance {
         }
         let model = Model::new(self.d.spec.clone(), &self.d.spec.name)
             .map_err(|e| error(format!("the parameters do not form a valid model: {e}")))?;
-        let mut sim = Simulator::new(&model, &self.d.options)
+        let options = Self::options_for(&model, &self.d.options);
+        let mut sim = Simulator::new(&model, &options)
             .map_err(|e| error(format!("cannot start the transient solver: {e}")))?;
         sim.set_time(self.d.start_time);
         for (i, s) in Simulator::input_specs(&model).iter().enumerate() {
@@ -495,6 +505,19 @@ impl Instance {
                         self.d.state.name()
                     )));
                 }
+                let below = var.min.is_some_and(|m| v < m);
+                let above = var.max.is_some_and(|m| v > m);
+                let fractional = var.ty == VarType::Integer && v.fract() != 0.0;
+                if below || above || fractional {
+                    return Err(error(format!(
+                        "{} (value reference {}): value {v} outside [{}, {}]{}",
+                        var.name,
+                        var.vr,
+                        var.min.map_or("-inf".into(), |m| m.to_string()),
+                        var.max.map_or("inf".into(), |m| m.to_string()),
+                        if fractional { " or not whole" } else { "" }
+                    )));
+                }
                 if let Binding::Solver(f) = var.binding {
                     let ok = match f {
                         SolverField::Method => v == 0.0 || v == 1.0,
@@ -519,6 +542,9 @@ impl Instance {
     }
 
     fn write(&mut self, i: usize, v: f64) {
+        if self.table.vars[i].name == "sol_rtol" {
+            self.d.rtol_set_by_master = true;
+        }
         match self.table.vars[i].binding {
             Binding::Param(t) => {
                 params::set(&mut self.d.spec, t, v);
@@ -526,10 +552,7 @@ impl Instance {
             }
             Binding::Solver(f) => {
                 match f {
-                    SolverField::Rtol => {
-                        self.d.options.rtol = v;
-                        self.d.rtol_set_by_master = true;
-                    }
+                    SolverField::Rtol => self.d.options.rtol = v,
                     SolverField::Atol => self.d.options.atol = v,
                     SolverField::MaxStep => self.d.options.max_step = v,
                     SolverField::Method => {
@@ -848,16 +871,8 @@ impl Instance {
         w.f64(s.start_time);
         w.u8(s.stop_time.is_some() as u8);
         w.f64(s.stop_time.unwrap_or(0.0));
-        let params: Vec<f64> = self
-            .table
-            .vars
-            .iter()
-            .filter_map(|v| match v.binding {
-                Binding::Param(t) => Some(params::get(&s.spec, t)),
-                _ => None,
-            })
-            .collect();
-        w.f64s(&params);
+        // The complete model file (exact: serde_json writes shortest round-trip floats).
+        w.str(&serde_json::to_string(&s.spec).unwrap_or_default());
         w.f64s(&s.inputs);
         let d: Vec<f64> = s.input_derivatives.iter().flatten().copied().collect();
         w.f64s(&d);
@@ -915,22 +930,10 @@ impl Instance {
             let start_time = r.f64()?;
             let has_stop = r.u8()? != 0;
             let stop = r.f64()?;
-            let params_v = r.f64s()?;
-            let mut spec = self.base.spec().clone();
-            let targets: Vec<params::Target> = self
-                .table
-                .vars
-                .iter()
-                .filter_map(|v| match v.binding {
-                    Binding::Param(t) => Some(t),
-                    _ => None,
-                })
-                .collect();
-            if params_v.len() != targets.len() {
-                return Err("parameter count differs".into());
-            }
-            for (t, v) in targets.iter().zip(&params_v) {
-                params::set(&mut spec, *t, *v);
+            let spec: ModelFile =
+                serde_json::from_str(&r.str()?).map_err(|e| format!("model: {e}"))?;
+            if spec.name != self.base.spec().name {
+                return Err("the state belongs to another model".into());
             }
             let inputs = r.f64s()?;
             let dv = r.f64s()?;
@@ -951,7 +954,8 @@ impl Instance {
                 let n = r.u64()? as usize;
                 let b = r.take(n)?;
                 let model = Model::new(spec.clone(), &spec.name).map_err(|e| e.to_string())?;
-                let mut sim = Simulator::new(&model, &options).map_err(|e| e.to_string())?;
+                let mut sim = Simulator::new(&model, &Self::options_for(&model, &options))
+                    .map_err(|e| e.to_string())?;
                 sim.restore_bytes(b).map_err(|e| e.to_string())?;
                 Some(sim)
             } else {

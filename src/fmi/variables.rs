@@ -174,6 +174,8 @@ impl VariableTable {
             if is_input_name(&p.name) {
                 continue;
             }
+            // The integration method is a choice, an Integer on the FMI side.
+            let method = p.name == "sol_method";
             push(Variable {
                 vr: 0,
                 start: Some(params::get(spec, p.target)),
@@ -182,10 +184,14 @@ impl VariableTable {
                 causality: Causality::Parameter,
                 variability: Variability::Fixed,
                 initial: Some(Initial::Exact),
-                ty: VarType::Real,
-                unit: p.unit,
-                min: None,
-                max: None,
+                ty: if method {
+                    VarType::Integer
+                } else {
+                    VarType::Real
+                },
+                unit: if method { "" } else { p.unit },
+                min: method.then_some(0.0),
+                max: method.then_some(1.0),
                 binding: Binding::Param(p.target),
             });
         }
