@@ -2,8 +2,9 @@
 //! Co-Simulation FMU for a model file (the built-in benchmark when none is named).
 //!
 //! The shared library is the crate's cdylib, `libgearbox_nvh.so`. Without `--library` it is
-//! taken from the directory of the running executable (cargo puts both into `target/release/`
-//! or `target/debug/`, so `cargo build --release && target/release/gearbox-nvh package` works).
+//! taken from the directory of the running executable or its `deps/` subdirectory, whichever
+//! copy is newer (cargo puts both into `target/release/`, so
+//! `cargo build --release && target/release/gearbox-nvh package` works).
 //! For the glibc 2.17 baseline, build it with
 //! `cargo zigbuild --release --lib --target x86_64-unknown-linux-gnu.2.17` and pass
 //! `--library target/x86_64-unknown-linux-gnu/release/libgearbox_nvh.so` (see ci/build-fmu.sh).
@@ -36,20 +37,22 @@ pub struct PackageArgs {
     pub cross_check: Option<PathBuf>,
 }
 
+/// `libgearbox_nvh.so` next to the executable or in its `deps/` directory, whichever is newer
+/// (`cargo build` refreshes the first, `cargo test` only the second).
 fn default_library() -> Result<PathBuf, String> {
     let exe = std::env::current_exe().map_err(|e| format!("cannot locate the executable: {e}"))?;
     let dir = exe.parent().ok_or("executable has no directory")?;
-    // Integration tests run from target/<profile>/deps.
-    for d in [dir, dir.parent().unwrap_or(dir)] {
-        let p = d.join(LIBRARY_FILE);
-        if p.is_file() {
-            return Ok(p);
-        }
+    let newest = [dir.join(LIBRARY_FILE), dir.join("deps").join(LIBRARY_FILE)]
+        .into_iter()
+        .filter_map(|p| Some((std::fs::metadata(&p).ok()?.modified().ok()?, p)))
+        .max_by_key(|(t, _)| *t);
+    match newest {
+        Some((_, p)) => Ok(p),
+        None => Err(format!(
+            "{LIBRARY_FILE} not found next to {} (build it with `cargo build --release`, or pass --library)",
+            exe.display()
+        )),
     }
-    Err(format!(
-        "{LIBRARY_FILE} not found next to {} (build it with `cargo build --release`, or pass --library)",
-        exe.display()
-    ))
 }
 
 pub fn run(a: &PackageArgs) -> Result<(), String> {

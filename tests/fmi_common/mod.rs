@@ -92,17 +92,15 @@ pub fn logger() -> Logger {
     unsafe { std::mem::transmute::<*const (), Logger>(record as *const ()) }
 }
 
-/// Path of the cdylib cargo built for this test run (target/<profile>/libgearbox_nvh.so).
+/// Path of the cdylib cargo built for this test run: `target/<profile>/deps/libgearbox_nvh.so`
+/// (rebuilt as a dependency of the tests; the copy in `target/<profile>/` is only refreshed by
+/// `cargo build`, so it may be stale).
 pub fn library_path() -> PathBuf {
     let exe = std::env::current_exe().unwrap();
     let deps = exe.parent().unwrap();
-    for d in [deps.parent().unwrap(), deps] {
-        let p = d.join("libgearbox_nvh.so");
-        if p.is_file() {
-            return p;
-        }
-    }
-    panic!("libgearbox_nvh.so not found near {}", exe.display());
+    let p = deps.join("libgearbox_nvh.so");
+    assert!(p.is_file(), "{} missing", p.display());
+    p
 }
 
 macro_rules! api {
