@@ -518,6 +518,13 @@ impl Instance {
                         if fractional { " or not whole" } else { "" }
                     )));
                 }
+                if matches!(var.name.as_str(), "sol_rtol" | "sol_atol" | "sol_max_step") && v <= 0.0
+                {
+                    return Err(error(format!(
+                        "{} (value reference {}): value {v} must be > 0",
+                        var.name, var.vr
+                    )));
+                }
                 if let Binding::Solver(f) = var.binding {
                     let ok = match f {
                         SolverField::Method => v == 0.0 || v == 1.0,
