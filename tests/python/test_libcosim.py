@@ -46,13 +46,15 @@ def test_libcosim_runs_the_default_fmu(fmu):
 @pytest.mark.solver
 def test_libcosim_steady_panel_amplitude_at_3000_rpm(fmu):
     h = 1e-5
-    ex, idx, vr, ts, _ = _run(fmu, 0.3, h, {"op_speed": 3000.0})
+    ex, idx, vr, _, last = _run(fmu, 0.2, h, {"op_speed": 3000.0})
     f_m = 23 * 3000 / 60
     n = int(round(100 / f_m / h))
-    first = int(round(0.3 / h)) - n
-    steps, times, values = ts.time_series_real_samples(idx, value_reference=vr["hsg_panel_u"], from_step=first, sample_count=n)
-    t = np.array(times) / NS
-    y = np.array(values)
+    t, y = [], []
+    for _ in range(n):
+        assert ex.step(1)
+        t.append(ex.status().current_time / NS)
+        y.append(last.last_real_values(slave_index=idx, variable_references=[vr["hsg_panel_u"]])[0])
+    t, y = np.array(t), np.array(y)
     a = np.column_stack([np.cos(2 * np.pi * f_m * t), np.sin(2 * np.pi * f_m * t), np.ones_like(t)])
     c, *_ = np.linalg.lstsq(a, y, rcond=None)
     assert float(np.hypot(c[0], c[1])) == pytest.approx(1.3914e-7, rel=5e-4)
