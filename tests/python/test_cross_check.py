@@ -50,7 +50,12 @@ def test_each_fmu_reproduces_its_reference_within_the_band():
         )
         problem = validate_result(result, ref, opts["StartTime"], opts["StopTime"])
         assert not problem, f"{name}: {problem}"
-XX
+        # and closely: the same solver on the same grid; fmpy's input interpolation differs
+        # from the reference's in the last bits, which shifts the run-up's phase slightly
+        for col in ref.dtype.names[1:]:
+            scale = max(np.max(np.abs(ref[col])), 1e-300)
+            dev = np.max(np.abs(result[col] - ref[col])) / scale
+            assert dev <= 1e-5, f"{name}.{col}: relative deviation {dev:.2e}"
 
 
 @pytest.mark.solver
