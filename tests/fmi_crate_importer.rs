@@ -73,6 +73,7 @@ fn fmi_crate_runs_the_fmu_like_the_library_transient() {
     let (names, rows) = run_fmu(3000.0, h, steps);
     let model = Model::benchmark();
     let specs = Simulator::output_specs(&model);
+    let table = VariableTable::new(&model);
     let idx: Vec<usize> = names
         .iter()
         .map(|n| specs.iter().position(|s| &s.name == n).unwrap())
@@ -91,12 +92,26 @@ fn fmi_crate_runs_the_fmu_like_the_library_transient() {
     }
     // Equal to the solver tolerance, relative to each signal's range over the run (the
     // energy residual is round-off and compared absolutely against the energy scale).
+    // Levels in dB are compared as the pressures they stand for (near silence at the start a
+    // round-off difference of the pressure is a large difference in dB).
+    let units: Vec<&str> = names
+        .iter()
+        .map(|n| table.by_name(n).unwrap().unit)
+        .collect();
+    let lin = |k: usize, v: f64| {
+        if units[k] == "dB" {
+            10f64.powf(v / 20.0)
+        } else {
+            v
+        }
+    };
     for (k, name) in names.iter().enumerate() {
-        let scale = lib_rows.iter().fold(0.0f64, |a, r| a.max(r[k].abs()));
-        let worst = rows
+        let scale = lib_rows
             .iter()
-            .zip(&lib_rows)
-            .fold(0.0f64, |a, (x, y)| a.max((x[k] - y[k]).abs()));
+            .fold(0.0f64, |a, r| a.max(lin(k, r[k]).abs()));
+        let worst = rows.iter().zip(&lib_rows).fold(0.0f64, |a, (x, y)| {
+            a.max((lin(k, x[k]) - lin(k, y[k])).abs())
+        });
         let allowed = 1e-6 * scale + 1e-12 * scale.max(1e-300);
         assert!(
             worst <= allowed || worst < 1e-15,
