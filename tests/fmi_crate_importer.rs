@@ -73,50 +73,38 @@ fn fmi_crate_runs_the_fmu_like_the_library_transient() {
     let (names, rows) = run_fmu(3000.0, h, steps);
     let model = Model::benchmark();
     let specs = Simulator::output_specs(&model);
-    let table = VariableTable::new(&model);
     let idx: Vec<usize> = names
         .iter()
         .map(|n| specs.iter().position(|s| &s.name == n).unwrap())
         .collect();
     let mut sim = Simulator::new(&model, &SolverOptions::default()).unwrap();
     sim.set_time(0.0);
-    // as the FMU does: every input at its start value, then the master's speed
+    // the calls the FMU makes at initialization: every input once, in table order, at its
+    // start value or the master's value
     for s in Simulator::input_specs(&model) {
-        sim.set_input(s.input, s.start);
+        let v = if s.input == Input::Speed {
+            3000.0
+        } else {
+            s.start
+        };
+        sim.set_input(s.input, v);
     }
-    sim.set_input(Input::Speed, 3000.0);
     let mut lib_rows = Vec::new();
     for n in 0..rows.len() {
         sim.advance_to((n + 1) as f64 * h).unwrap();
         lib_rows.push(idx.iter().map(|&i| sim.outputs()[i]).collect::<Vec<f64>>());
     }
-    // Equal to the solver tolerance, relative to each signal's range over the run (the
-    // energy residual is round-off and compared absolutely against the energy scale).
-    // Levels in dB are compared as the pressures they stand for (near silence at the start a
-    // round-off difference of the pressure is a large difference in dB).
-    let units: Vec<&str> = names
-        .iter()
-        .map(|n| table.by_name(n).unwrap().unit)
-        .collect();
-    let lin = |k: usize, v: f64| {
-        if units[k] == "dB" {
-            10f64.powf(v / 20.0)
-        } else {
-            v
+    // The same calls give the same numbers, bit for bit.
+    for (n, (x, y)) in rows.iter().zip(&lib_rows).enumerate() {
+        for (k, name) in names.iter().enumerate() {
+            assert_eq!(
+                x[k].to_bits(),
+                y[k].to_bits(),
+                "{name} at step {n}: FMU {} vs library {}",
+                x[k],
+                y[k]
+            );
         }
-    };
-    for (k, name) in names.iter().enumerate() {
-        let scale = lib_rows
-            .iter()
-            .fold(0.0f64, |a, r| a.max(lin(k, r[k]).abs()));
-        let worst = rows.iter().zip(&lib_rows).fold(0.0f64, |a, (x, y)| {
-            a.max((lin(k, x[k]) - lin(k, y[k])).abs())
-        });
-        let allowed = 1e-6 * scale + 1e-12 * scale.max(1e-300);
-        assert!(
-            worst <= allowed || worst < 1e-15,
-            "{name}: FMU deviates from the library transient by {worst:e} (scale {scale:e})"
-        );
     }
 }
 

@@ -51,10 +51,15 @@ fn reference_csv(dir: &Path) -> PathBuf {
     let specs = Simulator::output_specs(&model);
     let mut sim = Simulator::new(&model, &SolverOptions::default()).unwrap();
     sim.set_time(0.0);
+    // the calls the FMU makes at initialization (fmpy sets op_speed as a start value)
     for s in Simulator::input_specs(&model) {
-        sim.set_input(s.input, s.start);
+        let v = if s.input == Input::Speed {
+            3000.0
+        } else {
+            s.start
+        };
+        sim.set_input(s.input, v);
     }
-    sim.set_input(Input::Speed, 3000.0);
     let h = 1e-4;
     let mut text = String::from("time");
     for s in &specs {
