@@ -77,7 +77,11 @@ fn fmi_crate_runs_the_fmu_like_the_library_transient() {
         .iter()
         .map(|n| specs.iter().position(|s| &s.name == n).unwrap())
         .collect();
-    let mut sim = Simulator::new(&model, &SolverOptions::default()).unwrap();
+    let mut sim = Simulator::new(
+        &model,
+        &gearbox_nvh::fmi::instance::solver_options(&model, &SolverOptions::default()),
+    )
+    .unwrap();
     sim.set_time(0.0);
     // the calls the FMU makes at initialization: every input once, in table order, at its
     // start value or the master's value

@@ -49,7 +49,11 @@ fn fresh_fmu(dir: &Path) -> PathBuf {
 fn reference_csv(dir: &Path) -> PathBuf {
     let model = Model::benchmark();
     let specs = Simulator::output_specs(&model);
-    let mut sim = Simulator::new(&model, &SolverOptions::default()).unwrap();
+    let mut sim = Simulator::new(
+        &model,
+        &gearbox_nvh::fmi::instance::solver_options(&model, &SolverOptions::default()),
+    )
+    .unwrap();
     sim.set_time(0.0);
     // the calls the FMU makes at initialization (fmpy sets op_speed as a start value)
     for s in Simulator::input_specs(&model) {

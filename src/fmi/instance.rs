@@ -125,6 +125,14 @@ pub fn time_tolerance(t: f64, tc: f64, h: f64) -> f64 {
     1e-9 * t.abs().max(tc.abs()) + 1e-3 * h.abs()
 }
 
+/// The solver options an instance of `model` runs with, given the FMU's own solver controls
+/// (`own`, used where the model file declares none). A fresh instance uses
+/// `solver_options(model, &SolverOptions::default())`; references computed with the library
+/// use the same.
+pub fn solver_options(_model: &Model, own: &SolverOptions) -> SolverOptions {
+    own.clone()
+}
+
 /// Load the model that an instance runs: from `resources/model.json`, or the built-in benchmark
 /// for a null or empty resource location.
 pub fn load_model(location: Option<&str>) -> Result<Model, String> {
@@ -365,8 +373,8 @@ impl Instance {
 
     /// The solver options a simulator of `model` runs with. Solver controls that the FMU
     /// itself declares (Binding::Solver) live in `d.options`.
-    fn options_for(_model: &Model, own: &SolverOptions) -> SolverOptions {
-        own.clone()
+    fn options_for(model: &Model, own: &SolverOptions) -> SolverOptions {
+        solver_options(model, own)
     }
 
     /// Build the simulator from the current parameters if they changed.
