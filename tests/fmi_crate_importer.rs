@@ -95,7 +95,8 @@ fn fmi_crate_runs_the_fmu_like_the_library_transient() {
     }
     let mut lib_rows = Vec::new();
     for n in 0..rows.len() {
-        sim.advance_to((n + 1) as f64 * h).unwrap();
+        // the master's arithmetic: doStep(n*h, h) ends at n*h + h
+        sim.advance_to(n as f64 * h + h).unwrap();
         lib_rows.push(idx.iter().map(|&i| sim.outputs()[i]).collect::<Vec<f64>>());
     }
     // The same calls give the same numbers, bit for bit.

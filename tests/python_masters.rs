@@ -79,10 +79,11 @@ fn reference_csv(dir: &Path) -> PathBuf {
         text.push('\n');
     };
     row(0.0, sim.outputs());
-    for n in 1..=500 {
-        let t = n as f64 * h;
-        sim.advance_to(t).unwrap();
-        row(t, sim.outputs());
+    for n in 0..500 {
+        // fmpy's arithmetic: doStep(n*h, (n+1)*h - n*h)
+        let (tc, t_next) = (n as f64 * h, (n + 1) as f64 * h);
+        sim.advance_to(tc + (t_next - tc)).unwrap();
+        row(t_next, sim.outputs());
     }
     let path = dir.join("ref_3000rpm.csv");
     std::fs::write(&path, text).unwrap();

@@ -153,7 +153,9 @@ pub fn reference_csv(c: &Case) -> Result<String, String> {
             speed = interpolate(&c.speed_profile, t);
             sim.set_input(Input::Speed, speed);
         }
-        sim.advance_to((n + 1) as f64 * c.step)
+        // the importer's arithmetic (fmpy): doStep(t_n, t_{n+1} - t_n) with t_n = n*h
+        let t_next = (n + 1) as f64 * c.step;
+        sim.advance_to(t + (t_next - t))
             .map_err(|e| e.to_string())?;
         row((n + 1) as f64 * c.step, &sim, speed);
     }
