@@ -13,6 +13,7 @@ use gearbox_nvh::fmi::ffi::*;
 use gearbox_nvh::fmi::variables::{Causality, VarType};
 use gearbox_nvh::fmi::VariableTable;
 use gearbox_nvh::model::Model;
+use gearbox_nvh::transient::{Simulator, SolverOptions};
 use std::ffi::CString;
 use std::time::Instant;
 
@@ -25,6 +26,11 @@ struct Inst {
 }
 
 fn instantiate() -> Inst {
+    instantiate_with(&[])
+}
+
+/// Instantiate the default model with some Real parameters set before initialization.
+fn instantiate_with(params: &[(&str, f64)]) -> Inst {
     let m = Model::benchmark();
     let t = VariableTable::new(&m);
     let g = CString::new(guid(&m, &t)).unwrap();
@@ -38,6 +44,10 @@ fn instantiate() -> Inst {
     let c =
         unsafe { fmi2Instantiate(c"bench".as_ptr(), 1, g.as_ptr(), std::ptr::null(), cb, 0, 0) };
     assert!(!c.is_null());
+    for (name, v) in params {
+        let vr = t.by_name(name).unwrap().vr;
+        assert_eq!(unsafe { fmi2SetReal(c, &vr, 1, v) }, 0, "{name}");
+    }
     unsafe {
         assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), 0);
         assert_eq!(fmi2EnterInitializationMode(c), 0);
@@ -92,9 +102,8 @@ fn rhs_ns() -> Option<f64> {
     None
 }
 
-fn main() {
-    // 1. real-time factor
-    let mut f = instantiate();
+fn real_time_factor(params: &[(&str, f64)], label: &str) {
+    let mut f = instantiate_with(params);
     let h = 1e-4;
     let n = 10_000; // 1 s of simulated time
     let t0 = Instant::now();
@@ -105,13 +114,20 @@ fn main() {
     let simulated = n as f64 * h;
     let rtf = simulated / wall;
     println!(
-        "fmi2DoStep, default model, 3000 rpm, h = 1e-4 s: {simulated} s simulated in {wall:.3} s wall = {rtf:.1}x faster than real time ({}; target >= 50x), panel u = {:e} m",
+        "fmi2DoStep, default model, 3000 rpm, h = 1e-4 s, {label}: {simulated} s simulated in {wall:.3} s wall = {rtf:.1}x faster than real time ({}; target >= 50x)",
         if rtf >= 50.0 { "meets" } else { "BELOW" },
-        f.r[0]
     );
-    drop(f);
+}
 
-    // 2. fixed cost of a step that does almost no work
+fn main() {
+    // 1. real-time factor, at the model's solver defaults and with looser controls
+    real_time_factor(&[], "solver defaults");
+    real_time_factor(
+        &[("sol_max_step", 1e-4), ("sol_rtol", 1e-6)],
+        "sol_max_step = 1e-4, sol_rtol = 1e-6",
+    );
+
+    // 2. fixed cost of a step that does almost no work, through the FMU and directly
     let mut f = instantiate();
     let h = 1e-12;
     let n = 200_000;
@@ -123,13 +139,28 @@ fn main() {
         f.step(k as f64 * h, h);
     }
     let per_call = t0.elapsed().as_secs_f64() / n as f64 * 1e9;
+    drop(f);
+    let m = Model::benchmark();
+    let o = gearbox_nvh::fmi::instance::solver_options(&m, &SolverOptions::default());
+    let mut sim = Simulator::new(&m, &o).unwrap();
+    sim.set_time(0.0);
+    for k in 1..1000 {
+        sim.advance_to(k as f64 * h).unwrap();
+    }
+    let t0 = Instant::now();
+    for k in 1000..1000 + n {
+        sim.advance_to(k as f64 * h).unwrap();
+    }
+    let direct = t0.elapsed().as_secs_f64() / n as f64 * 1e9;
+    let overhead = per_call - direct;
     match rhs_ns() {
         Some(r) => println!(
-            "fixed cost of fmi2DoStep (1e-12 s step) + fmi2GetReal/Integer of all outputs: {per_call:.0} ns = {:.1} right-hand-side evaluations ({r:.0} ns each)",
-            per_call / r
+            "near-empty step (1e-12 s): fmi2DoStep + fmi2GetReal/Integer of all outputs {per_call:.0} ns = {:.1} RHS evaluations ({r:.0} ns each); Simulator::advance_to alone {direct:.0} ns; FMU overhead {overhead:.0} ns = {:.1} RHS",
+            per_call / r,
+            overhead / r
         ),
         None => println!(
-            "fixed cost of fmi2DoStep (1e-12 s step) + fmi2GetReal/Integer of all outputs: {per_call:.0} ns (ratio to one RHS evaluation: needs the transient solver's System::rhs)"
+            "near-empty step (1e-12 s): fmi2DoStep + fmi2GetReal/Integer of all outputs {per_call:.0} ns; Simulator::advance_to alone {direct:.0} ns; FMU overhead {overhead:.0} ns (ratio to one RHS evaluation: needs the transient solver's System::rhs)"
         ),
     }
 }
