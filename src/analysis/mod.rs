@@ -4,6 +4,7 @@
 pub mod acoustics;
 pub mod harmonic;
 pub mod modes;
+pub mod sidebands;
 pub mod stats;
 pub mod sweep;
 pub mod variability;

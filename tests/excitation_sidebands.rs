@@ -1,0 +1,224 @@
+//! Frequency-domain superposition of tooth-indexed excitation against analytic spectra and the
+//! benchmark's independently checked panel amplitude (MODEL.md section 1).
+
+use gearbox_nvh::analysis::harmonic::{direct, mesh_order_load};
+use gearbox_nvh::analysis::sidebands::{
+    hunting_cycle, line_index, spectrum, ForceModel, SpectrumOptions,
+};
+use gearbox_nvh::excitation::{
+    Excitation, FourierMesh, FourierSeries, MeshExcitation, ToothIndexed,
+};
+use gearbox_nvh::model::format::Harmonic;
+use gearbox_nvh::model::{Model, ModelFile, Structure};
+use std::f64::consts::TAU;
+
+const KG: f64 = 1.2e9;
+
+/// The benchmark with its equivalent force removed and a 1x TE of `te1` (m).
+fn benchmark(te1: f64) -> (ModelFile, Structure) {
+    let mut spec = Model::benchmark().spec().clone();
+    spec.meshes[0].excitation.force_amp = 0.0;
+    spec.meshes[0].transmission_error.harmonics = vec![Harmonic {
+        amp: te1,
+        phase: 0.0,
+    }];
+    let s = Structure::assemble(&spec);
+    (spec, s)
+}
+
+fn options(force: ForceModel) -> SpectrumOptions {
+    SpectrumOptions {
+        rpm: 3000.0,
+        load: 0.0,
+        samples_per_mesh: 8,
+        force,
+    }
+}
+
+fn with_tooth(spec: &ModelFile, tooth: ToothIndexed, kappa1: f64, te1: f64) -> Excitation {
+    let mut ex = Excitation::from_mesh(&spec.meshes[0]);
+    ex.source = MeshExcitation::Fourier(FourierMesh {
+        te: FourierSeries::new(
+            0.0,
+            &[Harmonic {
+                amp: te1,
+                phase: 0.0,
+            }],
+        ),
+        k_mean: KG,
+        kappa: FourierSeries::new(
+            0.0,
+            &[Harmonic {
+                amp: kappa1,
+                phase: 0.3,
+            }],
+        ),
+    });
+    ex.tooth = tooth;
+    ex
+}
+
+#[test]
+fn hunting_cycle_and_line_indices_of_the_23_67_pair() {
+    assert_eq!(hunting_cycle(23, 67), 1541);
+    assert_eq!(hunting_cycle(20, 30), 60);
+    assert_eq!(line_index(23, 67, 1, 0, 0), 1541);
+    assert_eq!(line_index(23, 67, 1, -1, 0), 1541 - 67);
+    assert_eq!(line_index(23, 67, 0, 0, 1), 23);
+}
+
+#[test]
+fn mesh_te_line_reproduces_the_benchmark_panel_amplitude() {
+    // MODEL.md: E_1 = 100 N / kg instead of the 100 N force gives the benchmark's 1.3914e-7 m
+    // panel amplitude, up to the mesh-damping term c_m e' (about 0.02 %).
+    let (spec, s) = benchmark(100.0 / KG);
+    let ex = Excitation::from_mesh(&spec.meshes[0]);
+    let j = line_index(23, 67, 1, 0, 0);
+    let line = &spectrum(&s, 0, &ex, &options(ForceModel::MeanStiffness), &[j])[0];
+    assert!((line.freq_hz - 1150.0).abs() < 1e-9);
+    let u = line.response[3].norm();
+    assert!((u / 1.3914e-7 - 1.0).abs() < 5e-4, "panel {u}");
+    // Same as the existing order analysis of the model file.
+    let omega = TAU * 1150.0;
+    let q = direct(&s, omega, &mesh_order_load(&spec, &s, 1, omega));
+    assert!((line.response[3] - q[3]).norm() < 1e-9 * q[3].norm());
+}
+
+#[test]
+fn pure_runout_with_constant_stiffness_is_a_single_shaft_order_line() {
+    let (spec, s) = benchmark(0.0);
+    let (eps, psi) = (10e-6, 0.7);
+    let ex = with_tooth(
+        &spec,
+        ToothIndexed::new(&[], &[], (eps, psi), (0.0, 0.0)).unwrap(),
+        0.0,
+        0.0,
+    );
+    let jp = line_index(23, 67, 0, 1, 0);
+    let idx = [
+        jp,
+        line_index(23, 67, 1, -1, 0),
+        line_index(23, 67, 1, 0, 0),
+        line_index(23, 67, 1, 1, 0),
+        2 * jp,
+    ];
+    let lines = spectrum(&s, 0, &ex, &options(ForceModel::MeanStiffness), &idx);
+    assert!((lines[0].freq_hz - 50.0).abs() < 1e-9);
+    assert!(
+        (lines[0].te.norm() - eps).abs() < 1e-12 * eps && (lines[0].te.arg() - psi).abs() < 1e-9
+    );
+    let c = s.meshes[0].c_mesh;
+    let want = num_complex::Complex64::new(KG, TAU * 50.0 * c) * lines[0].te;
+    assert!((lines[0].force - want).norm() < 1e-9 * want.norm());
+    for l in &lines[1..] {
+        assert!(
+            l.te.norm() < 1e-12 * eps && l.force.norm() < 1e-9 * want.norm(),
+            "line {}",
+            l.index
+        );
+    }
+}
+
+#[test]
+fn runout_through_stiffness_variation_gives_the_two_modulation_sidebands() {
+    // F = k(1 + kappa cos(phi + chi)) eps cos(theta_p + psi): sidebands at f_m -+ f_p of
+    // k kappa eps / 2 with phases chi -+ psi, nothing at f_m +- 2 f_p.
+    let (spec, s) = benchmark(0.0);
+    let (eps, psi, kappa, chi) = (10e-6, 0.7, 0.15, 0.3);
+    let ex = with_tooth(
+        &spec,
+        ToothIndexed::new(&[], &[], (eps, psi), (0.0, 0.0)).unwrap(),
+        kappa,
+        0.0,
+    );
+    let idx = [
+        line_index(23, 67, 1, -1, 0),
+        line_index(23, 67, 1, 1, 0),
+        line_index(23, 67, 1, 0, 0),
+        line_index(23, 67, 1, 2, 0),
+        line_index(23, 67, 1, -2, 0),
+    ];
+    let lines = spectrum(&s, 0, &ex, &options(ForceModel::Parametric), &idx);
+    let amp = KG * kappa * eps / 2.0;
+    for (l, phase) in lines[..2].iter().zip([chi - psi, chi + psi]) {
+        assert!(
+            (l.force.norm() / amp - 1.0).abs() < 1e-9,
+            "line {}: {}",
+            l.index,
+            l.force.norm()
+        );
+        assert!((l.force.arg() - phase).abs() < 1e-9);
+        // The response is the direct solve of that force at the sideband frequency.
+        let f = s.meshes[0].g.map(|g| num_complex::Complex64::new(g, 0.0)) * l.force;
+        let q = direct(&s, TAU * l.freq_hz, &f);
+        assert!((l.response[3] - q[3]).norm() < 1e-12 * q[3].norm());
+    }
+    for l in &lines[2..] {
+        assert!(
+            l.force.norm() < 1e-9 * amp,
+            "line {}: {}",
+            l.index,
+            l.force.norm()
+        );
+    }
+}
+
+#[test]
+fn gear_runout_appears_at_the_gear_order() {
+    let (spec, s) = benchmark(0.0);
+    let ex = with_tooth(
+        &spec,
+        ToothIndexed::new(&[], &[], (0.0, 0.0), (7e-6, -0.4)).unwrap(),
+        0.0,
+        0.0,
+    );
+    let jg = line_index(23, 67, 0, 0, 1);
+    let lines = spectrum(
+        &s,
+        0,
+        &ex,
+        &options(ForceModel::MeanStiffness),
+        &[jg, jg + 1],
+    );
+    assert!((lines[0].freq_hz - 3000.0 / 60.0 * 23.0 / 67.0).abs() < 1e-9);
+    assert!((lines[0].te - num_complex::Complex64::from_polar(7e-6, -0.4)).norm() < 1e-15);
+    assert!(lines[1].te.norm() < 1e-18);
+}
+
+#[test]
+fn per_tooth_errors_are_periodic_in_the_pinion_rotation() {
+    // A tooth-error sequence eps_i = a cos(2 * 2 pi i / 23) is the pinion's 2nd shaft order;
+    // the spline between teeth adds only small aliases at the mesh sidebands f_m -+ 2 f_p.
+    let (spec, s) = benchmark(0.0);
+    let a = 2e-6;
+    let errs: Vec<f64> = (0..23)
+        .map(|i| a * (2.0 * TAU * i as f64 / 23.0).cos())
+        .collect();
+    let ex = with_tooth(
+        &spec,
+        ToothIndexed::new(&errs, &[], (0.0, 0.0), (0.0, 0.0)).unwrap(),
+        0.0,
+        0.0,
+    );
+    let idx = [
+        line_index(23, 67, 0, 2, 0),
+        line_index(23, 67, 1, -2, 0),
+        line_index(23, 67, 1, 2, 0),
+        line_index(23, 67, 0, 1, 0),
+    ];
+    let lines = spectrum(&s, 0, &ex, &options(ForceModel::MeanStiffness), &idx);
+    assert!(
+        (lines[0].te.norm() / a - 1.0).abs() < 3e-4 && lines[0].te.arg().abs() < 1e-3,
+        "{}",
+        lines[0].te
+    );
+    for l in &lines[1..3] {
+        assert!(
+            l.te.norm() < 2e-4 * a && l.te.norm() > 1e-6 * a,
+            "alias {}: {}",
+            l.index,
+            l.te.norm()
+        );
+    }
+    assert!(lines[3].te.norm() < 1e-12 * a);
+}
