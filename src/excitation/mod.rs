@@ -17,6 +17,7 @@ pub mod descriptor;
 pub mod fourier;
 pub mod quasi_static;
 pub mod spline;
+pub mod spur;
 pub mod table;
 pub mod tooth;
 
