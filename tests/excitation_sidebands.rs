@@ -78,89 +78,14 @@ fn mesh_te_line_reproduces_the_benchmark_panel_amplitude() {
     assert!((line.freq_hz - 1150.0).abs() < 1e-9);
     let u = line.response[3].norm();
     assert!((u / 1.3914e-7 - 1.0).abs() < 5e-4, "panel {u}");
+    // The harmonic balance with constant stiffness is the same linear model.
+    let hb = &spectrum(&s, 0, &ex, &options(ForceModel::Parametric), &[j])[0];
+    assert!((hb.response[3] - line.response[3]).norm() < 1e-9 * u);
+    assert!((hb.mesh_force - line.mesh_force).norm() < 1e-9 * line.mesh_force.norm());
     // Same as the existing order analysis of the model file.
     let omega = TAU * 1150.0;
     let q = direct(&s, omega, &mesh_order_load(&spec, &s, 1, omega));
     assert!((line.response[3] - q[3]).norm() < 1e-9 * q[3].norm());
-}
-
-#[test]
-fn pure_runout_with_constant_stiffness_is_a_single_shaft_order_line() {
-    let (spec, s) = benchmark(0.0);
-    let (eps, psi) = (10e-6, 0.7);
-    let ex = with_tooth(
-        &spec,
-        ToothIndexed::new(&[], &[], (eps, psi), (0.0, 0.0)).unwrap(),
-        0.0,
-        0.0,
-    );
-    let jp = line_index(23, 67, 0, 1, 0);
-    let idx = [
-        jp,
-        line_index(23, 67, 1, -1, 0),
-        line_index(23, 67, 1, 0, 0),
-        line_index(23, 67, 1, 1, 0),
-        2 * jp,
-    ];
-    let lines = spectrum(&s, 0, &ex, &options(ForceModel::MeanStiffness), &idx);
-    assert!((lines[0].freq_hz - 50.0).abs() < 1e-9);
-    assert!(
-        (lines[0].te.norm() - eps).abs() < 1e-12 * eps && (lines[0].te.arg() - psi).abs() < 1e-9
-    );
-    let c = s.meshes[0].c_mesh;
-    let want = num_complex::Complex64::new(KG, TAU * 50.0 * c) * lines[0].te;
-    assert!((lines[0].force - want).norm() < 1e-9 * want.norm());
-    for l in &lines[1..] {
-        assert!(
-            l.te.norm() < 1e-12 * eps && l.force.norm() < 1e-9 * want.norm(),
-            "line {}",
-            l.index
-        );
-    }
-}
-
-#[test]
-fn runout_through_stiffness_variation_gives_the_two_modulation_sidebands() {
-    // F = k(1 + kappa cos(phi + chi)) eps cos(theta_p + psi): sidebands at f_m -+ f_p of
-    // k kappa eps / 2 with phases chi -+ psi, nothing at f_m +- 2 f_p.
-    let (spec, s) = benchmark(0.0);
-    let (eps, psi, kappa, chi) = (10e-6, 0.7, 0.15, 0.3);
-    let ex = with_tooth(
-        &spec,
-        ToothIndexed::new(&[], &[], (eps, psi), (0.0, 0.0)).unwrap(),
-        kappa,
-        0.0,
-    );
-    let idx = [
-        line_index(23, 67, 1, -1, 0),
-        line_index(23, 67, 1, 1, 0),
-        line_index(23, 67, 1, 0, 0),
-        line_index(23, 67, 1, 2, 0),
-        line_index(23, 67, 1, -2, 0),
-    ];
-    let lines = spectrum(&s, 0, &ex, &options(ForceModel::Parametric), &idx);
-    let amp = KG * kappa * eps / 2.0;
-    for (l, phase) in lines[..2].iter().zip([chi - psi, chi + psi]) {
-        assert!(
-            (l.force.norm() / amp - 1.0).abs() < 1e-9,
-            "line {}: {}",
-            l.index,
-            l.force.norm()
-        );
-        assert!((l.force.arg() - phase).abs() < 1e-9);
-        // The response is the direct solve of that force at the sideband frequency.
-        let f = s.meshes[0].g.map(|g| num_complex::Complex64::new(g, 0.0)) * l.force;
-        let q = direct(&s, TAU * l.freq_hz, &f);
-        assert!((l.response[3] - q[3]).norm() < 1e-12 * q[3].norm());
-    }
-    for l in &lines[2..] {
-        assert!(
-            l.force.norm() < 1e-9 * amp,
-            "line {}: {}",
-            l.index,
-            l.force.norm()
-        );
-    }
 }
 
 #[test]
@@ -221,4 +146,178 @@ fn per_tooth_errors_are_periodic_in_the_pinion_rotation() {
         );
     }
     assert!(lines[3].te.norm() < 1e-12 * a);
+}
+
+#[test]
+fn pure_runout_with_constant_stiffness_is_a_single_shaft_order_line() {
+    let (spec, s) = benchmark(0.0);
+    let (eps, psi) = (10e-6, 0.7);
+    let ex = with_tooth(
+        &spec,
+        ToothIndexed::new(&[], &[], (eps, psi), (0.0, 0.0)).unwrap(),
+        0.0,
+        0.0,
+    );
+    let jp = line_index(23, 67, 0, 1, 0);
+    let idx = [
+        jp,
+        line_index(23, 67, 1, -1, 0),
+        line_index(23, 67, 1, 0, 0),
+        line_index(23, 67, 1, 1, 0),
+        2 * jp,
+    ];
+    let lines = spectrum(&s, 0, &ex, &options(ForceModel::MeanStiffness), &idx);
+    assert!((lines[0].freq_hz - 50.0).abs() < 1e-9);
+    assert!(
+        (lines[0].te.norm() - eps).abs() < 1e-12 * eps && (lines[0].te.arg() - psi).abs() < 1e-9
+    );
+    let u = lines[0].response[3].norm();
+    assert!(u > 0.0);
+    for l in &lines[1..] {
+        assert!(
+            l.te.norm() < 1e-12 * eps && l.response[3].norm() < 1e-9 * u,
+            "line {}",
+            l.index
+        );
+    }
+}
+
+#[test]
+fn runout_through_stiffness_variation_gives_the_two_modulation_sidebands() {
+    // On rigid supports delta = 0 and F_m = -k(1 + kappa cos(phi + chi)) eps cos(theta_p + psi):
+    // sidebands at f_m -+ f_p of k kappa eps / 2 with phases chi -+ psi + pi, nothing at
+    // f_m +- 2 f_p.
+    let (mut spec, _) = benchmark(0.0);
+    for sp in &mut spec.springs {
+        sp.stiffness *= 1e6;
+    }
+    let s = Structure::assemble(&spec);
+    let (eps, psi, kappa, chi) = (10e-6, 0.7, 0.15, 0.3);
+    let ex = with_tooth(
+        &spec,
+        ToothIndexed::new(&[], &[], (eps, psi), (0.0, 0.0)).unwrap(),
+        kappa,
+        0.0,
+    );
+    let idx = [
+        line_index(23, 67, 1, -1, 0),
+        line_index(23, 67, 1, 1, 0),
+        line_index(23, 67, 1, 0, 0),
+        line_index(23, 67, 1, 2, 0),
+        line_index(23, 67, 1, -2, 0),
+    ];
+    let lines = spectrum(&s, 0, &ex, &options(ForceModel::Parametric), &idx);
+    let amp = KG * kappa * eps / 2.0;
+    for (l, phase) in lines[..2].iter().zip([chi - psi, chi + psi]) {
+        // Rigid within 1e-5: the supports are 1e5 times stiffer than the mesh.
+        let want = -num_complex::Complex64::from_polar(amp, phase);
+        assert!(
+            (l.mesh_force - want).norm() < 1e-4 * amp,
+            "line {}: {}",
+            l.index,
+            l.mesh_force
+        );
+    }
+    for l in &lines[2..] {
+        assert!(
+            l.mesh_force.norm() < 1e-9 * amp,
+            "line {}: {}",
+            l.index,
+            l.mesh_force.norm()
+        );
+    }
+}
+
+/// Single-sided DFT bin of a sampled periodic signal, written out independently.
+fn dft_line(x: &[f64], j: usize) -> num_complex::Complex64 {
+    let n = x.len();
+    let s: num_complex::Complex64 = x
+        .iter()
+        .enumerate()
+        .map(|(i, v)| {
+            v * num_complex::Complex64::from_polar(1.0, -TAU * ((j * i) % n) as f64 / n as f64)
+        })
+        .sum();
+    s * (2.0 / n as f64)
+}
+
+#[test]
+fn harmonic_balance_at_low_speed_is_the_quasi_static_mesh_force() {
+    // At 1 rpm (f_m = 0.38 Hz, far below the first mode) the periodic steady state is the
+    // static solution at every position: compare the harmonic balance with the spectrum of
+    // quasi_static::mesh_force over the hunting-tooth cycle (stiffness variation, two TE
+    // harmonics, pinion and gear runout, static load, all at once).
+    let (spec, s) = benchmark(0.0);
+    let mut ex = with_tooth(
+        &spec,
+        ToothIndexed::new(&[], &[], (10e-6, 0.7), (6e-6, -1.2)).unwrap(),
+        0.15,
+        2e-6,
+    );
+    if let MeshExcitation::Fourier(f) = &mut ex.source {
+        f.te = FourierSeries::new(
+            0.3e-6,
+            &[
+                Harmonic {
+                    amp: 2e-6,
+                    phase: 0.1,
+                },
+                Harmonic {
+                    amp: 0.7e-6,
+                    phase: 2.0,
+                },
+            ],
+        );
+    }
+    let f0 = 8000.0;
+    let opt = SpectrumOptions {
+        rpm: 1.0,
+        load: f0,
+        samples_per_mesh: 16,
+        force: ForceModel::Parametric,
+    };
+    let n = 1541 * 16;
+    let force: Vec<f64> = (0..n)
+        .map(|i| {
+            let th = TAU * 67.0 * i as f64 / n as f64; // 67 pinion revolutions
+            let a = gearbox_nvh::excitation::MeshArg {
+                phi: 23.0 * th,
+                theta_p: th,
+                theta_g: th * 23.0 / 67.0,
+                load: f0,
+                ..Default::default()
+            };
+            gearbox_nvh::excitation::quasi_static::mesh_force(&s, 0, &ex, f0, &a).force
+        })
+        .collect();
+    let idx: Vec<u64> = [
+        (0, 1, 0),
+        (1, 0, 0),
+        (1, -1, 0),
+        (1, 1, 0),
+        (1, 0, 1),
+        (1, 0, -1),
+        (2, 0, 0),
+        (2, 1, 0),
+        (1, 2, 0),
+    ]
+    .iter()
+    .map(|&(h, kp, kg)| line_index(23, 67, h, kp, kg))
+    .collect();
+    let lines = spectrum(&s, 0, &ex, &opt, &idx);
+    let scale = lines
+        .iter()
+        .map(|l| l.mesh_force.norm())
+        .fold(0.0, f64::max);
+    for l in &lines {
+        let want = dft_line(&force, l.index as usize);
+        assert!(
+            (l.mesh_force - want).norm() < 1e-5 * scale,
+            "line {}: {} vs {want}",
+            l.index,
+            l.mesh_force
+        );
+    }
+    // The runout sidebands are there and not negligible.
+    assert!(lines[2].mesh_force.norm() > 1e-3 * scale && lines[4].mesh_force.norm() > 1e-3 * scale);
 }
