@@ -29,7 +29,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let d = Descriptor::load(path.as_ref())?;
     let model = Model::benchmark();
     let (spec, s) = (model.spec(), model.structure());
-    let ex = Excitation::from_descriptor(&spec.meshes[0], &d);
+    let ex = Excitation::from_descriptor(&spec.meshes[0], &d)?;
     let (zp, zg) = (d.pinion_teeth, d.gear_teeth);
     let mut idx = BTreeSet::new();
     for h in 0..=3i64 {

@@ -331,3 +331,68 @@ fn evaluation_does_not_allocate() {
         "the counter counts"
     );
 }
+
+#[test]
+fn streamed_input_interpolation_error_is_within_the_taylor_bound() {
+    // A master streaming a Fourier TE with value + p derivatives per communication step errs
+    // by at most bound(p+1) (phi' dt)^(p+1) / (p+1)!; check the bound holds and is not loose
+    // by more than 10x for p = 0, 1, 2.
+    let te = FourierSeries::new(
+        0.0,
+        &[
+            Harmonic {
+                amp: 1e-6,
+                phase: 0.2,
+            },
+            Harmonic {
+                amp: 0.3e-6,
+                phase: 1.0,
+            },
+        ],
+    );
+    let phi_dot = 23.0 * 3000.0 / 60.0 * TAU;
+    let dt = 2e-5;
+    let derivs = |p: f64| -> [f64; 3] {
+        // value, d/dt, d2/dt2 of e(phi' t) at phi = p, by the series' own derivative formulas.
+        let (v, d1) = te.eval(p);
+        let d2: f64 = te
+            .coeffs
+            .iter()
+            .enumerate()
+            .map(|(k, c)| {
+                -((k + 1) as f64).powi(2)
+                    * (c * num_complex::Complex64::from_polar(1.0, (k + 1) as f64 * p)).re
+            })
+            .sum();
+        [v, d1 * phi_dot, d2 * phi_dot * phi_dot]
+    };
+    for p in 0..3u32 {
+        let bound = te.derivative_bound(p + 1) * (phi_dot * dt).powi(p as i32 + 1)
+            / (1..=p + 1).product::<u32>() as f64;
+        let mut worst = 0.0f64;
+        for step in 0..200 {
+            let t0 = step as f64 * dt * 1.37;
+            let d = derivs(phi_dot * t0);
+            let mut s = StreamedValue {
+                t0,
+                value: d[0],
+                d1: 0.0,
+                d2: 0.0,
+            };
+            if p >= 1 {
+                s.d1 = d[1];
+            }
+            if p >= 2 {
+                s.d2 = d[2];
+            }
+            for k in 1..=10 {
+                let t = t0 + dt * k as f64 / 10.0;
+                worst = worst.max((s.at(t).0 - te.eval(phi_dot * t).0).abs());
+            }
+        }
+        assert!(
+            worst <= bound && worst > 0.1 * bound,
+            "order {p}: error {worst:e}, bound {bound:e}"
+        );
+    }
+}

@@ -81,3 +81,41 @@ fn free_gears_carry_the_static_load_and_show_the_loaded_te() {
     let delta = e + f / k;
     assert!((delta - (e + f0 / k)).abs() < 1e-15);
 }
+
+#[test]
+fn waveform_and_lag_detect_a_shifted_phase_reference() {
+    // The sample descriptor on the benchmark at its design load: the waveform of the mesh
+    // force read back with the right phase has no lag; shifted by a tenth of a cycle it lags
+    // by 2 pi / 10; read with the wrong direction the lag is not zero.
+    let model = Model::benchmark();
+    let s = model.structure();
+    let file = gearbox_nvh::excitation::spur::sample_descriptor();
+    let d = gearbox_nvh::excitation::Descriptor::from_json(
+        &serde_json::to_string(&file).unwrap(),
+        "sample",
+    )
+    .unwrap();
+    let ex = Excitation::from_descriptor(&model.spec().meshes[0], &d).unwrap();
+    let w = gearbox_nvh::excitation::quasi_static::waveform(&s, 0, &ex, 10e3, 120);
+    let f: Vec<f64> = w.iter().map(|(_, q)| q.force).collect();
+    use gearbox_nvh::excitation::quasi_static::first_harmonic_lag;
+    assert!(first_harmonic_lag(&f, &f).abs() < 1e-12);
+    let mut shifted = f.clone();
+    shifted.rotate_right(12); // measured(phi) = reference(phi - 2 pi / 10)
+    assert!((first_harmonic_lag(&f, &shifted) - TAU / 10.0).abs() < 1e-9);
+    let reversed: Vec<f64> = (0..120).map(|i| f[(120 - i) % 120]).collect();
+    assert!(first_harmonic_lag(&f, &reversed).abs() > 0.1);
+}
+
+#[test]
+fn a_descriptor_for_another_gear_pair_is_refused() {
+    let model = Model::benchmark();
+    let mut file = gearbox_nvh::excitation::spur::sample_descriptor();
+    file.gear_teeth = 68;
+    file.tooth = None;
+    let d =
+        gearbox_nvh::excitation::Descriptor::from_json(&serde_json::to_string(&file).unwrap(), "x")
+            .unwrap();
+    let e = Excitation::from_descriptor(&model.spec().meshes[0], &d).unwrap_err();
+    assert!(e.contains("23/68") && e.contains("23/67"), "{e}");
+}

@@ -40,6 +40,19 @@ impl FourierSeries {
         (v, dv)
     }
 
+    /// Bound on `|d^n f / dphi^n|` over the cycle: `sum_h h^n |c_h|`. With the mesh-phase rate
+    /// `phi'`, a master that streams this series by input interpolation of order `p` over a
+    /// communication step `dt` (value plus `p` derivatives at the step start) errs by at most
+    /// `bound(p + 1) * (phi' dt)^(p + 1) / (p + 1)!` (Taylor remainder).
+    pub fn derivative_bound(&self, n: u32) -> f64 {
+        self.coeffs
+            .iter()
+            .enumerate()
+            .map(|(k, c)| (k as f64 + 1.0).powi(n as i32) * c.norm())
+            .sum::<f64>()
+            + if n == 0 { self.mean.abs() } else { 0.0 }
+    }
+
     /// Fit `harmonics` harmonics to a 2*pi-periodic function by sampling it uniformly at
     /// `samples` points (the trapezoidal rule, exact for trigonometric polynomials of degree
     /// below `samples/2`, hence the least-squares fit on that grid).

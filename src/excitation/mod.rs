@@ -160,15 +160,22 @@ impl Excitation {
         }
     }
 
-    /// A descriptor's tables and tooth-indexed data for a mesh.
-    pub fn from_descriptor(mesh: &Mesh, d: &Descriptor) -> Excitation {
-        Excitation {
+    /// A descriptor's tables and tooth-indexed data for a mesh; refused when the tooth counts
+    /// differ from the mesh's (the data would then belong to another gear pair).
+    pub fn from_descriptor(mesh: &Mesh, d: &Descriptor) -> Result<Excitation, String> {
+        if (d.pinion_teeth, d.gear_teeth) != (mesh.pinion.teeth, mesh.gear.teeth) {
+            return Err(format!(
+                "descriptor is for a {}/{} pair, mesh `{}` has {}/{} teeth",
+                d.pinion_teeth, d.gear_teeth, mesh.name, mesh.pinion.teeth, mesh.gear.teeth
+            ));
+        }
+        Ok(Excitation {
             source: MeshExcitation::Table(d.table()),
             tooth: d.tooth_indexed(),
             te_ext: StreamedValue::default(),
             km_ext: StreamedValue::constant(mesh.k_mean),
             mesh_damping: d.mesh_damping,
-        }
+        })
     }
 
     /// The solver's excitation at one point; no allocation.

@@ -64,3 +64,46 @@ pub fn mesh_force(
 pub fn mesh_force_closed_form(compliance: f64, k: f64, e: f64, f0: f64) -> f64 {
     k * (compliance * f0 - e) / (1.0 + k * compliance)
 }
+
+/// The quasi-static waveform over one mesh cycle at `samples` equally spaced phases, with the
+/// shaft angles following rigidly from `phi` (tooth 0 of each gear in mesh, so tooth-indexed
+/// data enter at their values for that tooth pair).
+pub fn waveform(
+    s: &Structure,
+    mesh: usize,
+    ex: &Excitation,
+    f0: f64,
+    samples: usize,
+) -> Vec<(f64, QuasiStatic)> {
+    let row = &s.meshes[mesh];
+    (0..samples)
+        .map(|i| {
+            let phi = std::f64::consts::TAU * i as f64 / samples as f64;
+            let a = MeshArg {
+                phi,
+                theta_p: phi / f64::from(row.pinion_teeth),
+                theta_g: phi / f64::from(row.gear_teeth),
+                load: f0,
+                ..Default::default()
+            };
+            (phi, mesh_force(s, mesh, ex, f0, &a))
+        })
+        .collect()
+}
+
+/// Phase (rad, in `(-pi, pi]`) by which the first mesh harmonic of `measured` lags that of
+/// `reference`, both sampled at the same equally spaced phases of one mesh cycle. A correct
+/// phase convention gives about 0; a table read with the wrong `zero_at` or direction shows up
+/// as a lag (or a sign flip as about +-pi).
+pub fn first_harmonic_lag(reference: &[f64], measured: &[f64]) -> f64 {
+    let first = |x: &[f64]| -> num_complex::Complex64 {
+        let n = x.len() as f64;
+        x.iter()
+            .enumerate()
+            .map(|(i, v)| {
+                v * num_complex::Complex64::from_polar(1.0, -std::f64::consts::TAU * i as f64 / n)
+            })
+            .sum()
+    };
+    (first(reference) * first(measured).conj()).arg()
+}
