@@ -126,14 +126,8 @@ pub fn spectrum(
             .map(|&j| mean_line(s, mesh, &sig, j))
             .collect(),
         ForceModel::Parametric => {
-            let hb = Hill {
-                s,
-                mesh,
-                sig: &sig,
-                l: l as i64,
-                h_max: (opt.samples_per_mesh as i64 - 1) / 2,
-                f0: opt.load,
-            };
+            let h_max = (opt.samples_per_mesh as i64 - 1) / 2;
+            let hb = Hill::new(s, mesh, &sig, l as i64, h_max, opt.load);
             indices.iter().map(|&j| hb.line(j)).collect()
         }
     }
@@ -189,57 +183,43 @@ struct Hill<'a> {
     /// Mesh harmonics of `k_m` kept, and the window half-width around the requested line.
     h_max: i64,
     f0: f64,
+    /// Two-sided lines of `k_m` at `h L`, h = -h_max..=h_max.
+    k_lines: Vec<Complex64>,
 }
 
-impl Hill<'_> {
+impl<'a> Hill<'a> {
+    fn new(s: &'a Structure, mesh: usize, sig: &'a Signals, l: i64, h_max: i64, f0: f64) -> Self {
+        let k_lines = (-h_max..=h_max)
+            .map(|h| sig.dft.coef(&sig.k, h * l))
+            .collect();
+        Hill {
+            s,
+            mesh,
+            sig,
+            l,
+            h_max,
+            f0,
+            k_lines,
+        }
+    }
+
     fn line(&self, j: u64) -> Line {
         let j = j as i64;
-        let (r, h0) = (j.rem_euclid(self.l), j.div_euclid(self.l));
+        let h0 = j.div_euclid(self.l);
         let hs: Vec<i64> = (h0 - self.h_max..=h0 + self.h_max).collect();
+        let q = self.solve_class(j.rem_euclid(self.l), &hs);
         let n = self.s.dof();
         let row = &self.s.meshes[self.mesh];
         let g = complex_row(self.s, self.mesh);
-        let ggt = &g * g.transpose();
-        let km: Vec<Complex64> = (-2 * self.h_max..=2 * self.h_max)
-            .map(|d| {
-                if d.abs() <= self.h_max {
-                    self.sig.dft.coef(&self.sig.k, d * self.l)
-                } else {
-                    Complex64::default()
-                }
-            })
-            .collect();
-        let kc = |d: i64| km[(d + 2 * self.h_max) as usize];
-        let size = hs.len() * n;
-        let mut a = DMatrix::<Complex64>::zeros(size, size);
-        let mut b = CVector::zeros(size);
-        for (ia, &ha) in hs.iter().enumerate() {
-            let ja = r + ha * self.l;
-            let w = self.sig.omega_h * ja as f64;
-            let z = self.structure_without_mesh(w) + &ggt * Complex64::new(0.0, w * row.c_mesh);
-            a.view_mut((ia * n, ia * n), (n, n)).add_assign(&z);
-            for (ib, &hb) in hs.iter().enumerate() {
-                let c = kc(ha - hb);
-                if c != Complex64::default() {
-                    a.view_mut((ia * n, ib * n), (n, n)).add_assign(&(&ggt * c));
-                }
-            }
-            let mut f = self.sig.dft.coef(&self.sig.parametric, ja);
-            if ja == 0 {
-                f += self.f0;
-            }
-            b.rows_mut(ia * n, n).add_assign(&(&g * f));
-        }
-        let q = a
-            .lu()
-            .solve(&b)
-            .expect("the harmonic-balance matrix is regular for a damped model");
+        let delta: Vec<Complex64> = (0..hs.len()).map(|i| g.dot(&q.rows(i * n, n))).collect();
         let ic = self.h_max as usize;
-        let delta: Vec<Complex64> = (0..hs.len())
-            .map(|i| g.dot(&q.rows(i * n, n).into_owned()))
-            .collect();
         let w = self.sig.omega_h * j as f64;
-        let conv: Complex64 = (0..hs.len()).map(|ib| kc(h0 - hs[ib]) * delta[ib]).sum();
+        // F_m = (k_m * delta) + i w c_m delta - (k_m e + c_m e'), two-sided lines.
+        let conv: Complex64 = hs
+            .iter()
+            .zip(&delta)
+            .map(|(hb, d)| self.k_line(h0 - hb) * d)
+            .sum();
         let fm = conv + Complex64::new(0.0, w * row.c_mesh) * delta[ic]
             - self.sig.dft.coef(&self.sig.parametric, j);
         let ju = j as u64;
@@ -250,6 +230,47 @@ impl Hill<'_> {
             mesh_force: single_sided(fm, ju),
             response: q.rows(ic * n, n).map(|v| single_sided(v, ju)),
         }
+    }
+
+    /// Two-sided line `h L` of `k_m` (zero beyond the harmonics kept).
+    fn k_line(&self, h: i64) -> Complex64 {
+        if h.abs() > self.h_max {
+            Complex64::default()
+        } else {
+            self.k_lines[(h + self.h_max) as usize]
+        }
+    }
+
+    /// Two-sided response lines `r + h L`, h in `hs`, stacked: block row `a` is
+    /// `Z_a q_a + G G^T sum_b k_(a-b) q_b = G ((k_m e + c_m e')_a + F0 [j_a = 0])`.
+    fn solve_class(&self, r: i64, hs: &[i64]) -> CVector {
+        let n = self.s.dof();
+        let row = &self.s.meshes[self.mesh];
+        let g = complex_row(self.s, self.mesh);
+        let ggt = &g * g.transpose();
+        let size = hs.len() * n;
+        let mut a = DMatrix::<Complex64>::zeros(size, size);
+        let mut b = CVector::zeros(size);
+        for (ia, &ha) in hs.iter().enumerate() {
+            let ja = r + ha * self.l;
+            let w = self.sig.omega_h * ja as f64;
+            let z = self.structure_without_mesh(w) + &ggt * Complex64::new(0.0, w * row.c_mesh);
+            a.view_mut((ia * n, ia * n), (n, n)).add_assign(&z);
+            for (ib, &hb) in hs.iter().enumerate() {
+                let c = self.k_line(ha - hb);
+                if c != Complex64::default() {
+                    a.view_mut((ia * n, ib * n), (n, n)).add_assign(&(&ggt * c));
+                }
+            }
+            let mut f = self.sig.dft.coef(&self.sig.parametric, ja);
+            if ja == 0 {
+                f += self.f0;
+            }
+            b.rows_mut(ia * n, n).add_assign(&(&g * f));
+        }
+        a.lu()
+            .solve(&b)
+            .expect("the harmonic-balance matrix is regular for a damped model")
     }
 
     /// `K_s - w^2 M + i w C_s` plus the other meshes at their mean stiffness and damping.

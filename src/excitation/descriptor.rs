@@ -340,84 +340,11 @@ impl Places for JsonPlaces {
 /// Every check; on success the SI descriptor with its warnings.
 pub(crate) fn check(f: &DescriptorFile, at: &dyn Places) -> Result<Descriptor, Vec<FieldError>> {
     let mut err = Vec::new();
-    if f.format != FORMAT {
-        err.push(FieldError::new(
-            at.field("format"),
-            format!("expected `{FORMAT}`, found `{}`", f.format),
-        ));
-    }
-    if f.version != VERSION {
-        err.push(FieldError::new(
-            at.field("version"),
-            format!(
-                "unsupported version {} (this reader knows {VERSION})",
-                f.version
-            ),
-        ));
-    }
-    for (name, z) in [
-        ("pinion_teeth", f.pinion_teeth),
-        ("gear_teeth", f.gear_teeth),
-    ] {
-        if z < 3 {
-            err.push(FieldError::new(
-                at.field(name),
-                format!("{z} teeth: a gear needs at least 3"),
-            ));
-        }
-    }
-    let length = unit(&mut err, at.field("units.te"), &f.units.te, LENGTH);
-    let stiff = unit(
-        &mut err,
-        at.field("units.stiffness"),
-        &f.units.stiffness,
-        STIFFNESS,
-    );
-    let load = unit(&mut err, at.field("units.load"), &f.units.load, LOAD);
-    let angle_unit = unit(&mut err, at.field("angle.unit"), &f.angle.unit, ANGLE);
-    let per_mesh_cycle = match f.angle.quantity.as_str() {
-        "mesh_phase" => Some(1.0),
-        "pinion_rotation" => Some(f64::from(f.pinion_teeth.max(1))),
-        other => {
-            err.push(FieldError::new(
-                at.field("angle.quantity"),
-                format!(
-                    "unknown angle quantity `{other}` (expected mesh_phase or pinion_rotation)"
-                ),
-            ));
-            None
-        }
-    };
-    let loaded = match f.te_kind.as_str() {
-        "unloaded" => Some(false),
-        "loaded" => Some(true),
-        other => {
-            err.push(FieldError::new(
-                at.field("te_kind"),
-                format!("unknown TE kind `{other}` (expected unloaded or loaded)"),
-            ));
-            None
-        }
-    };
-    finite(&mut err, at.field("angle.zero_at"), f.angle.zero_at);
+    check_header(&mut err, at, f);
+    let scales = scales(&mut err, at, f);
     let mut warnings = Vec::new();
     let mut levels = Vec::new();
-    if let (Some(len), Some(k), Some(w), Some(a), Some(q), Some(loaded)) =
-        (length, stiff, load, angle_unit, per_mesh_cycle, loaded)
-    {
-        // One mesh cycle in the declared angle unit; `cycle` is always a fraction of it.
-        let period = if f.angle.unit == "cycle" {
-            1.0
-        } else {
-            TAU / a / q
-        };
-        let scales = Scales {
-            length: len,
-            stiffness: k,
-            load: w,
-            period,
-            zero_at: f.angle.zero_at,
-        };
+    if let Some(sc) = &scales {
         if f.levels.is_empty() {
             err.push(FieldError::new(
                 at.field("levels"),
@@ -425,9 +352,7 @@ pub(crate) fn check(f: &DescriptorFile, at: &dyn Places) -> Result<Descriptor, V
             ));
         }
         for (l, lf) in f.levels.iter().enumerate() {
-            if let Some(level) = check_level(&mut err, &mut warnings, at, l, lf, &scales, loaded) {
-                levels.push(level);
-            }
+            levels.extend(check_level(&mut err, &mut warnings, at, l, lf, sc));
         }
         check_load_order(&mut err, at, &f.levels);
     }
@@ -435,16 +360,9 @@ pub(crate) fn check(f: &DescriptorFile, at: &dyn Places) -> Result<Descriptor, V
         .mesh_damping
         .as_ref()
         .and_then(|d| damping(&mut err, at, d));
-    if let Some(cr) = f.contact_ratio {
-        if !(cr.is_finite() && cr >= 1.0) {
-            err.push(FieldError::new(
-                at.field("contact_ratio"),
-                format!("{cr}: a contact ratio must be finite and at least 1"),
-            ));
-        }
-    }
     let tooth = f.tooth.clone().unwrap_or_default();
-    let teeth = check_tooth(&mut err, at, &tooth, f, length.unwrap_or(1.0));
+    let length = scales.as_ref().map_or(1.0, |s| s.length);
+    let teeth = check_tooth(&mut err, at, &tooth, f, length);
     if !err.is_empty() {
         return Err(err);
     }
@@ -463,6 +381,89 @@ pub(crate) fn check(f: &DescriptorFile, at: &dyn Places) -> Result<Descriptor, V
         pinion_runout: teeth.2,
         gear_runout: teeth.3,
         warnings,
+    })
+}
+
+/// Format, version, tooth counts, contact ratio.
+fn check_header(err: &mut Vec<FieldError>, at: &dyn Places, f: &DescriptorFile) {
+    if f.format != FORMAT {
+        err.push(FieldError::new(
+            at.field("format"),
+            format!("expected `{FORMAT}`, found `{}`", f.format),
+        ));
+    }
+    if f.version != VERSION {
+        let why = format!(
+            "unsupported version {} (this reader knows {VERSION})",
+            f.version
+        );
+        err.push(FieldError::new(at.field("version"), why));
+    }
+    for (name, z) in [
+        ("pinion_teeth", f.pinion_teeth),
+        ("gear_teeth", f.gear_teeth),
+    ] {
+        if z < 3 {
+            err.push(FieldError::new(
+                at.field(name),
+                format!("{z} teeth: a gear needs at least 3"),
+            ));
+        }
+    }
+    if let Some(cr) = f.contact_ratio {
+        if !(cr.is_finite() && cr >= 1.0) {
+            let why = format!("{cr}: a contact ratio must be finite and at least 1");
+            err.push(FieldError::new(at.field("contact_ratio"), why));
+        }
+    }
+}
+
+/// Units, angle quantity and TE kind; `None` when any is unknown (the levels cannot be read).
+fn scales(err: &mut Vec<FieldError>, at: &dyn Places, f: &DescriptorFile) -> Option<Scales> {
+    let length = unit(err, at.field("units.te"), &f.units.te, LENGTH);
+    let stiffness = unit(
+        err,
+        at.field("units.stiffness"),
+        &f.units.stiffness,
+        STIFFNESS,
+    );
+    let load = unit(err, at.field("units.load"), &f.units.load, LOAD);
+    let angle = unit(err, at.field("angle.unit"), &f.angle.unit, ANGLE);
+    let per_mesh_cycle = match f.angle.quantity.as_str() {
+        "mesh_phase" => Some(1.0),
+        "pinion_rotation" => Some(f64::from(f.pinion_teeth.max(1))),
+        other => {
+            let why = format!(
+                "unknown angle quantity `{other}` (expected mesh_phase or pinion_rotation)"
+            );
+            err.push(FieldError::new(at.field("angle.quantity"), why));
+            None
+        }
+    };
+    let loaded = match f.te_kind.as_str() {
+        "unloaded" => Some(false),
+        "loaded" => Some(true),
+        other => {
+            let why = format!("unknown TE kind `{other}` (expected unloaded or loaded)");
+            err.push(FieldError::new(at.field("te_kind"), why));
+            None
+        }
+    };
+    let zero_ok = finite(err, at.field("angle.zero_at"), f.angle.zero_at);
+    let (a, q) = (angle?, per_mesh_cycle?);
+    // One mesh cycle in the declared angle unit; `cycle` is always a fraction of it.
+    let period = if f.angle.unit == "cycle" {
+        1.0
+    } else {
+        TAU / a / q
+    };
+    zero_ok.then_some(Scales {
+        length: length?,
+        stiffness: stiffness?,
+        load: load?,
+        period,
+        zero_at: f.angle.zero_at,
+        loaded: loaded?,
     })
 }
 
@@ -521,6 +522,8 @@ struct Scales {
     /// One mesh cycle in the declared angle unit.
     period: f64,
     zero_at: f64,
+    /// The TE columns are loaded TE (converted with `e = te - load / k`).
+    loaded: bool,
 }
 
 fn check_level(
@@ -530,34 +533,58 @@ fn check_level(
     l: usize,
     lf: &LevelFile,
     s: &Scales,
-    loaded: bool,
 ) -> Option<Level> {
     let before = err.len();
-    let n = lf.angle.len();
     if finite(err, at.row(l, 0, "load"), lf.load) && lf.load < 0.0 {
         err.push(FieldError::new(
             at.row(l, 0, "load"),
             format!("negative load {}", lf.load),
         ));
     }
+    if !check_shape(err, at, l, lf) || !check_samples(err, at, l, lf) {
+        return None;
+    }
+    let closed = period_form(err, at, l, &lf.angle, s.period)?;
+    let (mut angle, mut te, mut k) = (lf.angle.clone(), lf.te.clone(), lf.stiffness.clone());
+    if closed {
+        for (col, v) in [("te", &mut te), ("stiffness", &mut k)] {
+            close_ends(err, warnings, at, l, col, v);
+        }
+        angle.pop();
+        te.pop();
+        k.pop();
+    }
+    (err.len() == before).then(|| to_si(lf.load, &angle, &te, &k, s))
+}
+
+/// At least 4 samples and equal column lengths; false when the columns cannot be read.
+fn check_shape(err: &mut Vec<FieldError>, at: &dyn Places, l: usize, lf: &LevelFile) -> bool {
+    let n = lf.angle.len();
     if n < 4 {
+        let why = format!("{n} samples: at least 4 per mesh cycle are needed");
         err.push(FieldError::new(
             at.field(&format!("levels[{l}].angle")),
-            format!("{n} samples: at least 4 per mesh cycle are needed"),
+            why,
         ));
-        return None;
+        return false;
     }
+    let mut ok = true;
     for (col, v) in [("te", &lf.te), ("stiffness", &lf.stiffness)] {
         if v.len() != n {
+            let why = format!("{} values for {n} angles", v.len());
             err.push(FieldError::new(
                 at.field(&format!("levels[{l}].{col}")),
-                format!("{} values for {n} angles", v.len()),
+                why,
             ));
+            ok = false;
         }
     }
-    if err.len() > before {
-        return None;
-    }
+    ok
+}
+
+/// Finite values, strictly increasing angles, positive stiffness.
+fn check_samples(err: &mut Vec<FieldError>, at: &dyn Places, l: usize, lf: &LevelFile) -> bool {
+    let before = err.len();
     for (col, v) in [
         ("angle", &lf.angle),
         ("te", &lf.te),
@@ -568,14 +595,16 @@ fn check_level(
         }
     }
     if err.len() > before {
-        return None;
+        return false;
     }
-    for r in 1..n {
+    for r in 1..lf.angle.len() {
         if !gt(lf.angle[r], lf.angle[r - 1]) {
-            err.push(FieldError::new(
-                at.row(l, r, "angle"),
-                format!("angle {} does not increase (previous sample {}): angles must be strictly increasing", lf.angle[r], lf.angle[r - 1]),
-            ));
+            let why = format!(
+                "angle {} does not increase (previous sample {}): angles must be strictly increasing",
+                lf.angle[r],
+                lf.angle[r - 1]
+            );
+            err.push(FieldError::new(at.row(l, r, "angle"), why));
         }
     }
     for (r, k) in lf.stiffness.iter().enumerate() {
@@ -586,26 +615,13 @@ fn check_level(
             ));
         }
     }
-    if err.len() > before {
-        return None;
-    }
-    let closed = period_form(err, at, l, &lf.angle, s.period)?;
-    let mut te = lf.te.clone();
-    let mut k = lf.stiffness.clone();
-    let mut angle = lf.angle.clone();
-    if closed {
-        for (col, v) in [("te", &mut te), ("stiffness", &mut k)] {
-            close_ends(err, warnings, at, l, col, v);
-        }
-        angle.pop();
-        te.pop();
-        k.pop();
-    }
-    if err.len() > before {
-        return None;
-    }
-    let load = lf.load * s.load;
-    let phi: Vec<f64> = angle
+    err.len() == before
+}
+
+/// SI values and the model's mesh phase; loaded TE becomes the unloaded `e = te - F/k`.
+fn to_si(load: f64, angle: &[f64], te: &[f64], k: &[f64], s: &Scales) -> Level {
+    let load = load * s.load;
+    let phi = angle
         .iter()
         .map(|a| TAU * (a - s.zero_at) / s.period)
         .collect();
@@ -613,14 +629,14 @@ fn check_level(
     let te = te
         .iter()
         .zip(&stiffness)
-        .map(|(e, k)| e * s.length - if loaded { load / k } else { 0.0 })
+        .map(|(e, k)| e * s.length - if s.loaded { load / k } else { 0.0 })
         .collect();
-    Some(Level {
+    Level {
         load,
         phi,
         te,
         stiffness,
-    })
+    }
 }
 
 /// Some(true) for a closed table (end point repeated), Some(false) for an open one.
