@@ -321,3 +321,164 @@ fn harmonic_balance_at_low_speed_is_the_quasi_static_mesh_force() {
     // The runout sidebands are there and not negligible.
     assert!(lines[2].mesh_force.norm() > 1e-3 * scale && lines[4].mesh_force.norm() > 1e-3 * scale);
 }
+
+/// Fixed-step RK4 of `M q'' + C_s q' + K_s q = G (F0 - F_m)`, `F_m = k_m (delta - e) +
+/// c_m (delta' - e')` (no backlash), returning the mesh force at the start of every step.
+fn integrate_mesh_force(
+    s: &Structure,
+    ex: &Excitation,
+    f0: f64,
+    rpm: f64,
+    dt: f64,
+    steps: usize,
+) -> Vec<f64> {
+    use gearbox_nvh::excitation::MeshArg;
+    use nalgebra::DVector;
+    let row = &s.meshes[0];
+    let w = rpm / 60.0 * TAU;
+    let n = s.dof();
+    let force = |t: f64, y: &DVector<f64>| -> f64 {
+        let m = ex.sample(&MeshArg::kinematic(
+            t,
+            w * t,
+            w,
+            row.pinion_teeth,
+            row.gear_teeth,
+            f0,
+        ));
+        let (q, v) = (y.rows(0, n), y.rows(n, n));
+        m.k * (row.g.dot(&q) - m.e) + row.c_mesh * (row.g.dot(&v) - m.e_dot)
+    };
+    let rhs = |t: f64, y: &DVector<f64>| -> DVector<f64> {
+        let (q, v) = (y.rows(0, n).into_owned(), y.rows(n, n).into_owned());
+        let f = &row.g * (f0 - force(t, y)) - &s.c_s * &v - &s.k_s * &q;
+        let a = DVector::from_fn(n, |i, _| f[i] / s.m[(i, i)]);
+        let mut d = DVector::zeros(2 * n);
+        d.rows_mut(0, n).copy_from(&v);
+        d.rows_mut(n, n).copy_from(&a);
+        d
+    };
+    let mut y = DVector::zeros(2 * n);
+    let mut out = Vec::with_capacity(steps);
+    for i in 0..steps {
+        let t = i as f64 * dt;
+        out.push(force(t, &y));
+        let k1 = rhs(t, &y);
+        let k2 = rhs(t + dt / 2.0, &(&y + &k1 * (dt / 2.0)));
+        let k3 = rhs(t + dt / 2.0, &(&y + &k2 * (dt / 2.0)));
+        let k4 = rhs(t + dt, &(&y + &k3 * dt));
+        y += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (dt / 6.0);
+    }
+    out
+}
+
+#[test]
+fn harmonic_balance_matches_a_time_integration_of_the_periodic_model() {
+    // The benchmark structure with a 4/6-tooth mesh (hunting cycle of 12 mesh cycles, 60 ms at
+    // 3000 rpm) so an independent RK4 run reaches the periodic steady state quickly: stiffness
+    // variation, mesh TE, both runouts and a static load; the mesh-force lines of the settled
+    // run (DFT over one hunting cycle) against the harmonic balance.
+    let (mut spec, _) = benchmark(0.0);
+    spec.meshes[0].pinion.teeth = 4;
+    spec.meshes[0].gear.teeth = 6;
+    let s = Structure::assemble(&spec);
+    let ex = with_tooth(
+        &spec,
+        ToothIndexed::new(&[], &[], (5e-6, 0.7), (3e-6, -1.2)).unwrap(),
+        0.2,
+        1e-6,
+    );
+    let (f0, rpm) = (5000.0, 3000.0);
+    let per_mesh = 512;
+    let dt = 60.0 / (rpm * 4.0) / per_mesh as f64;
+    let cycle = 12 * per_mesh;
+    let settle = 5 * cycle; // 0.3 s: the slowest mode (416 Hz, zeta 0.02) decays by 1e-7
+    let fm = integrate_mesh_force(&s, &ex, f0, rpm, dt, settle + cycle);
+    let steady = &fm[settle..];
+    let idx: Vec<u64> = [
+        (1, 0, 0),
+        (1, -1, 0),
+        (1, 1, 0),
+        (1, 0, 1),
+        (1, 0, -1),
+        (2, 0, 0),
+        (2, 1, 0),
+        (0, 1, 0),
+        (0, 0, 1),
+    ]
+    .iter()
+    .map(|&(h, kp, kg)| line_index(4, 6, h, kp, kg))
+    .collect();
+    let opt = SpectrumOptions {
+        rpm,
+        load: f0,
+        samples_per_mesh: 32,
+        force: ForceModel::Parametric,
+    };
+    let lines = spectrum(&s, 0, &ex, &opt, &idx);
+    let scale = lines
+        .iter()
+        .map(|l| l.mesh_force.norm())
+        .fold(0.0, f64::max);
+    for l in &lines {
+        let want = dft_line(steady, l.index as usize);
+        assert!(
+            (l.mesh_force - want).norm() < 2e-4 * want.norm() + 1e-6 * scale,
+            "line {} ({} Hz): {} vs {want}",
+            l.index,
+            l.freq_hz,
+            l.mesh_force
+        );
+    }
+    // Sidebands are really there (runout modulated by the stiffness variation).
+    let mesh_line = lines[0].mesh_force.norm();
+    assert!(lines[1..5]
+        .iter()
+        .all(|l| l.mesh_force.norm() > 1e-2 * mesh_line));
+}
+
+#[test]
+fn mean_stiffness_superposition_matches_a_time_integration_with_tooth_errors() {
+    // Constant stiffness, per-tooth errors of both gears, runout and mesh TE on the 4/6-tooth
+    // benchmark: every line of the settled RK4 mesh force is the superposition's.
+    let (mut spec, _) = benchmark(0.0);
+    spec.meshes[0].pinion.teeth = 4;
+    spec.meshes[0].gear.teeth = 6;
+    let s = Structure::assemble(&spec);
+    let tooth = ToothIndexed::new(
+        &[1e-6, -0.5e-6, 0.2e-6, 0.0],
+        &[0.3e-6, 0.0, -0.8e-6, 0.4e-6, 0.1e-6, 0.6e-6],
+        (2e-6, 0.3),
+        (1e-6, 2.0),
+    )
+    .unwrap();
+    let ex = with_tooth(&spec, tooth, 0.0, 1e-6);
+    let rpm = 3000.0;
+    let per_mesh = 512;
+    let dt = 60.0 / (rpm * 4.0) / per_mesh as f64;
+    let cycle = 12 * per_mesh;
+    let fm = integrate_mesh_force(&s, &ex, 0.0, rpm, dt, 6 * cycle);
+    let steady = &fm[5 * cycle..];
+    let idx: Vec<u64> = (1..=30).collect(); // every line up to 2.5 x GMF
+    let opt = SpectrumOptions {
+        rpm,
+        load: 0.0,
+        samples_per_mesh: 64,
+        force: ForceModel::MeanStiffness,
+    };
+    let lines = spectrum(&s, 0, &ex, &opt, &idx);
+    let scale = lines
+        .iter()
+        .map(|l| l.mesh_force.norm())
+        .fold(0.0, f64::max);
+    for l in &lines {
+        let want = dft_line(steady, l.index as usize);
+        assert!(
+            (l.mesh_force - want).norm() < 2e-4 * want.norm() + 1e-6 * scale,
+            "line {} ({} Hz): {} vs {want}",
+            l.index,
+            l.freq_hz,
+            l.mesh_force
+        );
+    }
+}
