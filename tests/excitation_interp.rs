@@ -396,3 +396,26 @@ fn streamed_input_interpolation_error_is_within_the_taylor_bound() {
         );
     }
 }
+
+#[test]
+fn spline_derivative_bounds_hold_and_are_tight() {
+    let x = knots(64);
+    let y: Vec<f64> = x.iter().map(|&v| f(v)).collect();
+    let s = PeriodicSpline::new(&x, &y, TAU).unwrap();
+    // |f'| of the test function peaks near 1.5; the spline's derivative bound is close to it.
+    let peak = (0..20000)
+        .map(|j| df(TAU * j as f64 / 20000.0).abs())
+        .fold(0.0, f64::max);
+    let b1 = s.derivative_bound(1);
+    assert!(b1 >= peak - 3e-4 && b1 < peak + 3e-4, "{b1} vs {peak}");
+    // Sampled derivatives never exceed the bounds.
+    for j in 0..5000 {
+        let p = TAU * j as f64 / 5000.0;
+        let (_, d) = s.eval(p);
+        assert!(d.abs() <= b1 * (1.0 + 1e-12));
+        let h = 1e-5;
+        let d2 = (s.eval(p + h).1 - s.eval(p - h).1) / (2.0 * h);
+        assert!(d2.abs() <= s.derivative_bound(2) * (1.0 + 1e-6) + 1e-6);
+    }
+    assert_eq!(s.derivative_bound(4), 0.0);
+}

@@ -15,6 +15,9 @@ pub struct PeriodicSpline {
     c: Vec<f64>,
     d: Vec<f64>,
     period: f64,
+    /// `1 / spacing` when the knots are equally spaced (interval found by one division
+    /// instead of a binary search: this sits in the solver's right-hand side).
+    uniform: Option<f64>,
 }
 
 impl PeriodicSpline {
@@ -51,6 +54,11 @@ impl PeriodicSpline {
             c[i] = m[i] / 2.0;
             d[i] = (m1 - m[i]) / (6.0 * h[i]);
         }
+        let spacing = period / n as f64;
+        let uniform = h
+            .iter()
+            .all(|hi| (hi - spacing).abs() <= 1e-9 * spacing)
+            .then_some(1.0 / spacing);
         Ok(PeriodicSpline {
             x: x.to_vec(),
             y: y.to_vec(),
@@ -58,6 +66,7 @@ impl PeriodicSpline {
             c,
             d,
             period,
+            uniform,
         })
     }
 
@@ -77,14 +86,47 @@ impl PeriodicSpline {
     #[inline]
     pub fn eval(&self, x: f64) -> (f64, f64) {
         let x0 = self.x[0];
-        let u = x0 + (x - x0).rem_euclid(self.period);
-        let i = self.x.partition_point(|&k| k <= u).saturating_sub(1);
+        let r = x - x0;
+        let u = x0 + r - self.period * (r / self.period).floor();
+        let n = self.x.len();
+        let i = match self.uniform {
+            Some(inv) => (((u - x0) * inv) as usize).min(n - 1),
+            None => self.x.partition_point(|&k| k <= u).saturating_sub(1),
+        };
         let t = u - self.x[i];
         let (b, c, d) = (self.b[i], self.c[i], self.d[i]);
         (
             self.y[i] + t * (b + t * (c + t * d)),
             b + t * (2.0 * c + 3.0 * t * d),
         )
+    }
+
+    /// Bound on `|d^n s / dx^n|` over the period, n = 1..=3 (0 beyond: the third derivative
+    /// is piecewise constant). With a rate `x'`, streaming the spline by input interpolation of
+    /// order `p <= 2` over a step `dt` errs by at most `bound(p + 1) (x' dt)^(p + 1) / (p + 1)!`.
+    pub fn derivative_bound(&self, n: u32) -> f64 {
+        let n_int = self.x.len();
+        let mut m = 0.0f64;
+        for i in 0..n_int {
+            let h = knot(&self.x, self.period, i + 1) - self.x[i];
+            let (b, c, d) = (self.b[i], self.c[i], self.d[i]);
+            m = m.max(match n {
+                1 => {
+                    // |b + 2ct + 3dt^2| peaks at an end or at the vertex t = -c/(3d).
+                    let f = |t: f64| (b + t * (2.0 * c + 3.0 * d * t)).abs();
+                    let v = if d != 0.0 {
+                        (-c / (3.0 * d)).clamp(0.0, h)
+                    } else {
+                        0.0
+                    };
+                    f(0.0).max(f(h)).max(f(v))
+                }
+                2 => (2.0 * c).abs().max((2.0 * c + 6.0 * d * h).abs()),
+                3 => (6.0 * d).abs(),
+                _ => 0.0,
+            });
+        }
+        m
     }
 
     /// Mean over one period (exact integral of the cubic pieces).
