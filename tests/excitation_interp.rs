@@ -419,3 +419,21 @@ fn spline_derivative_bounds_hold_and_are_tight() {
     }
     assert_eq!(s.derivative_bound(4), 0.0);
 }
+
+#[test]
+fn streamed_derivatives_follow_the_fmi_call_order() {
+    // fmi2SetReal at t0, then fmi2SetRealInputDerivatives: a quadratic from t0.
+    let mut u = StreamedValue::default();
+    u.set(1.0, 2.0);
+    u.set_derivative(1.0, 1, 3.0);
+    u.set_derivative(1.0, 2, -4.0);
+    assert_eq!(u.at(1.5), (2.0 + 1.5 - 0.5, 3.0 - 2.0));
+    // Derivatives set at a later point without a new value keep the value continuous.
+    u.set_derivative(2.0, 1, 0.0);
+    let (v, d) = u.at(2.0);
+    assert!((v - (2.0 + 3.0 - 2.0)).abs() < 1e-15 && d == 0.0);
+    assert_eq!(u.at(3.0).0, v - 2.0); // the second derivative -4 is still in force
+                                      // A new value resets the derivatives.
+    u.set(3.0, 7.0);
+    assert_eq!(u.at(4.0), (7.0, 0.0));
+}

@@ -70,7 +70,8 @@ impl StreamedValue {
         }
     }
 
-    /// Set at a communication point; the derivatives restart at zero until the master sets them.
+    /// Set at a communication point `t0` (`fmi2SetReal`); the derivatives restart at zero until
+    /// the master sets them for this point.
     pub fn set(&mut self, t0: f64, value: f64) {
         *self = StreamedValue {
             t0,
@@ -78,6 +79,26 @@ impl StreamedValue {
             d1: 0.0,
             d2: 0.0,
         };
+    }
+
+    /// Set derivative `order` (1 or 2) from time `t` on (`fmi2SetRealInputDerivatives`). A call
+    /// at a later point than the last `set` first re-bases the polynomial at `t`, so the value
+    /// stays continuous; other orders are ignored.
+    pub fn set_derivative(&mut self, t: f64, order: u32, value: f64) {
+        if t != self.t0 {
+            let (u, du) = self.at(t);
+            *self = StreamedValue {
+                t0: t,
+                value: u,
+                d1: du,
+                d2: self.d2,
+            };
+        }
+        match order {
+            1 => self.d1 = value,
+            2 => self.d2 = value,
+            _ => {}
+        }
     }
 
     /// `(u, du/dt)` at time `t`.
