@@ -36,7 +36,8 @@ pub enum MeshExcitation {
     Fourier(FourierMesh),
     /// Descriptor tables (periodic splines), linear in the mesh load between levels.
     Table(MeshTable),
-    /// `e` and `k_m` come from the streamed inputs `te_ext` and `km_ext` only.
+    /// `e` and `k_m` come from the streamed inputs `te_ext` and `km_ext` (tooth-indexed data,
+    /// when loaded, are still added to `e`).
     Streamed,
 }
 

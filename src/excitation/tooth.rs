@@ -6,6 +6,8 @@
 //! - per-tooth error `eps_i` of tooth `i = 0..z-1` belongs to the shaft angle `theta = 2*pi*i/z`
 //!   (tooth 0 is in mesh at `theta = 0`, where `phi = z_p * theta_p = 0`); between teeth the
 //!   sequence is interpolated by a periodic cubic spline in the shaft angle;
+//! - each shaft angle is measured in that gear's own sense of rotation, so both advance by one
+//!   tooth per mesh cycle (`theta_g = (z_p / z_g) theta_p` for rigid kinematics);
 //! - runout of a shaft with line-of-action amplitude `A` (the eccentricity, half the radial
 //!   runout TIR) and phase `psi` adds `A cos(theta + psi)`.
 
