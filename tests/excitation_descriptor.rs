@@ -328,3 +328,34 @@ fn malformed_csv_rows_and_headers_name_the_line() {
     let (at, why) = refusal(csv(&text));
     assert_eq!(at, "line 4 (`# pinion_teeth`)", "{why}");
 }
+
+#[test]
+fn spreadsheet_exports_with_bom_crlf_and_semicolons_are_read() {
+    let text = csv_rows(&good_rows(0.0));
+    let want = csv(&text).unwrap();
+    let windows = format!("\u{feff}{}", text.replace('\n', "\r\n"));
+    assert_eq!(csv(&windows).unwrap(), want);
+    let semicolons = text.replace(
+        "load[N],angle[deg],te[um],stiffness[N/um]",
+        "load[N];angle[deg];te[um];stiffness[N/um]",
+    );
+    let semicolons: String = semicolons
+        .lines()
+        .map(|l| {
+            if l.starts_with('#') {
+                l.to_string()
+            } else {
+                l.replace(',', ";")
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    assert_eq!(csv(&semicolons).unwrap(), want);
+    // A decimal comma is refused with the line, not misread.
+    let decimal_comma = semicolons.replace("\n0;45;7;1000", "\n0;45;7,5;1000");
+    let (at, why) = refusal(csv(&decimal_comma));
+    assert_eq!(
+        (at.as_str(), why.as_str()),
+        ("line 9, column te", "`7,5` is not a number")
+    );
+}

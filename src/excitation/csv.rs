@@ -31,7 +31,8 @@ pub fn from_csv(text: &str, source: &str) -> Result<Descriptor, ExcitationError>
         line,
         reason,
     };
-    let lines: Vec<&str> = text.lines().collect();
+    // Spreadsheet exports often start with a byte-order mark; `lines` also drops CR of CRLF.
+    let lines: Vec<&str> = text.trim_start_matches('\u{feff}').lines().collect();
     let header_at = lines
         .iter()
         .position(|l| !l.trim().is_empty() && !l.trim_start().starts_with('#'))
@@ -51,6 +52,7 @@ pub fn from_csv(text: &str, source: &str) -> Result<Descriptor, ExcitationError>
     let body = lines[header_at..].join("\n");
     let mut rdr = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
+        .delimiter(delimiter(lines[header_at]))
         .from_reader(body.as_bytes());
     let header = rdr
         .headers()
@@ -77,6 +79,20 @@ pub fn from_csv(text: &str, source: &str) -> Result<Descriptor, ExcitationError>
             )
         })?;
     check(&file, &places).map_err(|errors| ExcitationError::invalid(source, errors))
+}
+
+/// Comma, or the semicolon or tab of a header that has no comma (European spreadsheet exports;
+/// their numbers must still use a decimal point, or the row is refused as not a number).
+fn delimiter(header: &str) -> u8 {
+    if header.contains(',') {
+        b','
+    } else if header.contains(';') {
+        b';'
+    } else if header.contains('\t') {
+        b'\t'
+    } else {
+        b','
+    }
 }
 
 /// Column index of each known name and the declared units.
