@@ -9,13 +9,10 @@
 //! (harmonic balance, `ForceModel::Parametric`).
 
 use gearbox_nvh::analysis::acoustics::{receiver_pressure, spl_of_peak};
-use gearbox_nvh::analysis::sidebands::{
-    hunting_cycle, line_index, spectrum, ForceModel, SpectrumOptions,
-};
+use gearbox_nvh::analysis::sidebands::{lines_around, spectrum, ForceModel, SpectrumOptions};
 use gearbox_nvh::excitation::{Descriptor, Excitation};
 use gearbox_nvh::model::Model;
 use plotters::prelude::*;
-use std::collections::BTreeSet;
 use std::f64::consts::TAU;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -31,18 +28,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let (spec, s) = (model.spec(), model.structure());
     let ex = Excitation::from_descriptor(&spec.meshes[0], &d)?;
     let (zp, zg) = (d.pinion_teeth, d.gear_teeth);
-    let mut idx = BTreeSet::new();
-    for h in 0..=3i64 {
-        for kp in -3..=3i64 {
-            for kg in -3..=3i64 {
-                let j = h * hunting_cycle(zp, zg) as i64 + kp * i64::from(zg) + kg * i64::from(zp);
-                if j > 0 {
-                    idx.insert(line_index(zp, zg, h, kp, kg));
-                }
-            }
-        }
-    }
-    let idx: Vec<u64> = idx.into_iter().collect();
+    let idx = lines_around(zp, zg, 3, 3);
     let opt = SpectrumOptions {
         rpm: 3000.0,
         load: 10e3,

@@ -482,3 +482,12 @@ fn mean_stiffness_superposition_matches_a_time_integration_with_tooth_errors() {
         );
     }
 }
+
+#[test]
+fn lines_around_lists_mesh_harmonics_and_their_sidebands() {
+    let v = gearbox_nvh::analysis::sidebands::lines_around(23, 67, 1, 1);
+    // h = 0: f_g, f_p - f_g, f_p, f_p + f_g; h = 1: the 9 lines around f_m.
+    assert_eq!(v.len(), 4 + 9);
+    assert!(v.contains(&line_index(23, 67, 1, -1, 1)) && v.contains(&line_index(23, 67, 0, 1, -1)));
+    assert!(v.windows(2).all(|w| w[0] < w[1]));
+}

@@ -66,6 +66,22 @@ pub fn line_index(z_p: u32, z_g: u32, h: i64, kp: i64, kg: i64) -> u64 {
     u64::try_from(j).expect("a line at a non-negative frequency")
 }
 
+/// Sorted, distinct line indices of `h f_m + kp f_p + kg f_g` for `h` in `0..=harmonics` and
+/// `kp`, `kg` in `-shaft_orders..=shaft_orders`, positive frequencies only: the mesh harmonics
+/// with their sidebands and the low shaft orders.
+pub fn lines_around(z_p: u32, z_g: u32, harmonics: i64, shaft_orders: i64) -> Vec<u64> {
+    let l = hunting_cycle(z_p, z_g) as i64;
+    let (sp, sg) = (l / i64::from(z_p), l / i64::from(z_g));
+    let mut v: Vec<u64> = (0..=harmonics)
+        .flat_map(|h| (-shaft_orders..=shaft_orders).map(move |kp| (h, kp)))
+        .flat_map(|(h, kp)| (-shaft_orders..=shaft_orders).map(move |kg| h * l + kp * sp + kg * sg))
+        .filter_map(|j| u64::try_from(j).ok().filter(|j| *j > 0))
+        .collect();
+    v.sort_unstable();
+    v.dedup();
+    v
+}
+
 /// Settings of [`spectrum`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SpectrumOptions {
