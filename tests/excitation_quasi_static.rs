@@ -119,3 +119,25 @@ fn a_descriptor_for_another_gear_pair_is_refused() {
     let e = Excitation::from_descriptor(&model.spec().meshes[0], &d).unwrap_err();
     assert!(e.contains("23/68") && e.contains("23/67"), "{e}");
 }
+
+#[test]
+fn mean_stiffness_of_each_source() {
+    let model = Model::benchmark();
+    let mesh = &model.spec().meshes[0];
+    assert_eq!(Excitation::from_mesh(mesh).mean_stiffness(0.0), 1.2e9);
+    let file = gearbox_nvh::excitation::spur::sample_descriptor();
+    let d =
+        gearbox_nvh::excitation::Descriptor::from_json(&serde_json::to_string(&file).unwrap(), "s")
+            .unwrap();
+    let mut ex = Excitation::from_descriptor(mesh, &d).unwrap();
+    // Between the 5 and 10 kN levels the map's mean is between theirs.
+    let (k5, k10, k7) = (
+        ex.mean_stiffness(5e3),
+        ex.mean_stiffness(10e3),
+        ex.mean_stiffness(7.5e3),
+    );
+    assert!(k5 < k7 && k7 < k10 && (k7 - 0.5 * (k5 + k10)).abs() < 1e-6 * k7);
+    ex.source = MeshExcitation::Streamed;
+    ex.km_ext.set(0.0, 9e8);
+    assert_eq!(ex.mean_stiffness(0.0), 9e8);
+}

@@ -200,6 +200,16 @@ impl Excitation {
         })
     }
 
+    /// Mean mesh stiffness over the cycle at a mesh load, N/m: what a linearised analysis (or
+    /// `c_m = beta * k_mean`) should use with this source.
+    pub fn mean_stiffness(&self, load: f64) -> f64 {
+        match &self.source {
+            MeshExcitation::Fourier(f) => f.k_mean * (1.0 + f.kappa.mean),
+            MeshExcitation::Table(t) => t.mean_stiffness(load),
+            MeshExcitation::Streamed => self.km_ext.value,
+        }
+    }
+
     /// The solver's excitation at one point; no allocation.
     #[inline]
     pub fn sample(&self, a: &MeshArg) -> MeshSample {
