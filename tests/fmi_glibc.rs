@@ -51,6 +51,6 @@ fn packaged_library_needs_at_most_glibc_2_17() {
     assert!(!versions.is_empty(), "no GLIBC symbol versions found");
     assert!(
         max <= vec![2, 17],
-        "the FMU library needs GLIBC_{max:?} (> 2.17)"
+        "the FMU library needs GLIBC_{max:?} (> 2.17): package it with ci/build-fmu.sh (cargo zigbuild for x86_64-unknown-linux-gnu.2.17)"
     );
 }

@@ -2,8 +2,8 @@
 //! Co-Simulation FMU for a model file (the built-in benchmark when none is named).
 //!
 //! The shared library is the crate's cdylib, `libgearbox_nvh.so`. Without `--library` it is
-//! taken from the directory of the running executable or its `deps/` subdirectory, whichever
-//! copy is newer (cargo puts both into `target/release/`, so
+//! the newest of the copies next to the running executable, in its `deps/` subdirectory and in
+//! `target/x86_64-unknown-linux-gnu/release/` (cargo puts the first two into `target/release/`, so
 //! `cargo build --release && target/release/gearbox-nvh package` works).
 //! For the glibc 2.17 baseline, build it with
 //! `cargo zigbuild --release --lib --target x86_64-unknown-linux-gnu.2.17` and pass
@@ -37,15 +37,27 @@ pub struct PackageArgs {
     pub cross_check: Option<PathBuf>,
 }
 
-/// `libgearbox_nvh.so` next to the executable or in its `deps/` directory, whichever is newer
-/// (`cargo build` refreshes the first, `cargo test` only the second).
+/// The newest `libgearbox_nvh.so` next to the executable, in its `deps/` directory (`cargo build`
+/// refreshes the first, `cargo test` only the second) or in the cargo-zigbuild output
+/// `target/x86_64-unknown-linux-gnu/release/` (the glibc-2.17 build).
 fn default_library() -> Result<PathBuf, String> {
     let exe = std::env::current_exe().map_err(|e| format!("cannot locate the executable: {e}"))?;
     let dir = exe.parent().ok_or("executable has no directory")?;
-    let newest = [dir.join(LIBRARY_FILE), dir.join("deps").join(LIBRARY_FILE)]
-        .into_iter()
-        .filter_map(|p| Some((std::fs::metadata(&p).ok()?.modified().ok()?, p)))
-        .max_by_key(|(t, _)| *t);
+    // target/x86_64-unknown-linux-gnu/release/: the glibc-2.17 build of ci/build-fmu.sh
+    let zig = dir.parent().map(|t| {
+        t.join("x86_64-unknown-linux-gnu")
+            .join("release")
+            .join(LIBRARY_FILE)
+    });
+    let newest = [
+        Some(dir.join(LIBRARY_FILE)),
+        Some(dir.join("deps").join(LIBRARY_FILE)),
+        zig,
+    ]
+    .into_iter()
+    .flatten()
+    .filter_map(|p| Some((std::fs::metadata(&p).ok()?.modified().ok()?, p)))
+    .max_by_key(|(t, _)| *t);
     match newest {
         Some((_, p)) => Ok(p),
         None => Err(format!(
