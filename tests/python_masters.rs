@@ -90,6 +90,35 @@ fn reference_csv(dir: &Path) -> PathBuf {
     path
 }
 
+/// A structurally different model: a Hertzian bearing with clearance, a damper, three TE and
+/// two stiffness harmonics, a second receiver.
+fn variant_fmu(dir: &Path) -> PathBuf {
+    let mut v: serde_json::Value = serde_json::from_str(BENCHMARK_JSON).unwrap();
+    v["name"] = "GearboxVariant".into();
+    v["bearings"] = serde_json::json!([{ "name": "brg_seat", "from": "hsg_seat", "to": "ground",
+        "stiffness": 1e9, "damping": 50.0, "clearance": 1e-6, "exponent": 1.5 }]);
+    v["dampers"] = serde_json::json!([{ "name": "hsg_d", "from": "hsg_seat", "to": "hsg_panel", "damping": 100.0 }]);
+    v["meshes"][0]["transmission_error"]["harmonics"] = serde_json::json!([
+        { "amp": 1e-7, "phase": 0.0 }, { "amp": 3e-8, "phase": 0.5 }, { "amp": 1e-8, "phase": 1.0 }]);
+    v["meshes"][0]["stiffness_variation"]["harmonics"] =
+        serde_json::json!([{ "amp": 0.1, "phase": 0.0 }, { "amp": 0.02, "phase": 0.3 }]);
+    v["acoustics"]["receivers"] = serde_json::json!([{ "name": "ac_mic", "distance": 1.0 }, { "name": "ac_far", "distance": 3.0 }]);
+    let text = serde_json::to_string_pretty(&v).unwrap();
+    let model = Model::from_json(&text, "variant").unwrap_or_else(|e| panic!("{e}"));
+    let out = dir.join("GearboxVariant.fmu");
+    write_fmu(
+        &FmuContents {
+            model: &model,
+            model_json: &text,
+            library: &fmi_common::library_path(),
+            licenses: None,
+        },
+        &out,
+    )
+    .unwrap();
+    out
+}
+
 fn pytest(marker: &str) {
     let Some(py) = python() else { return };
     let dir = root()
@@ -98,6 +127,7 @@ fn pytest(marker: &str) {
     std::fs::create_dir_all(&dir).unwrap();
     let fmu = fresh_fmu(&dir);
     let csv = reference_csv(&dir);
+    let variant = variant_fmu(&dir);
     let cc = dir.join("cross-check");
     let _ = std::fs::remove_dir_all(&cc);
     gearbox_nvh::fmi::crosscheck::export(&cc, &fmi_common::library_path()).unwrap();
@@ -107,6 +137,7 @@ fn pytest(marker: &str) {
         .env("GNVH_FMU", &fmu)
         .env("GNVH_REF_CSV", &csv)
         .env("GNVH_CROSS_CHECK", &cc)
+        .env("GNVH_VARIANT_FMU", &variant)
         .status()
         .expect("run pytest");
     assert!(status.success(), "pytest -m '{marker}' failed");
