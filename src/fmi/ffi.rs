@@ -889,3 +889,41 @@ pub unsafe extern "C" fn fmi2GetStringStatus(
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::sync::{Arc, Mutex};
+
+    struct Sink(Arc<Mutex<Vec<(Status, String, String)>>>);
+    impl LogSink for Sink {
+        fn log(&self, status: Status, category: &str, message: &str) {
+            self.0
+                .lock()
+                .unwrap()
+                .push((status, category.into(), message.into()));
+        }
+    }
+
+    #[test]
+    fn a_panic_becomes_fatal_and_only_free_remains() {
+        let log = Arc::new(Mutex::new(Vec::new()));
+        let m = crate::model::Model::benchmark();
+        let guid = super::super::description::guid(&m, &super::super::VariableTable::new(&m));
+        let inst = Instance::new("p", &guid, None, false, Box::new(Sink(log.clone())))
+            .map_err(|e| e.1)
+            .unwrap();
+        let c = Box::into_raw(Box::new(inst)) as Fmi2Component;
+        // SAFETY: `c` is a live instance made above and used by this thread only.
+        unsafe {
+            let s = with_instance(c, Call::EnterInitializationMode, |_| panic!("boom"));
+            assert_eq!(s, Status::Fatal as Fmi2Status);
+            assert_eq!(fmi2EnterInitializationMode(c), Status::Fatal as Fmi2Status);
+            fmi2FreeInstance(c);
+        }
+        let log = log.lock().unwrap();
+        assert!(log.iter().any(|(s, cat, msg)| *s == Status::Fatal
+            && cat == "logStatusFatal"
+            && msg.contains("fmi2EnterInitializationMode: internal error (panic): boom")));
+    }
+}
