@@ -4,6 +4,10 @@
 //!
 //! Skipped with a message when the FMU has not been built, except when `CI=true`.
 
+#![allow(unsafe_code)]
+
+mod fmi_common;
+
 use std::io::Read;
 use std::path::PathBuf;
 use std::process::Command;
