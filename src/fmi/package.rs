@@ -107,9 +107,11 @@ pub fn write_fmu(c: &FmuContents, out: &Path) -> Result<(), String> {
 
 fn license_index(lic: &[LicenseEntry]) -> String {
     let mut s = String::from(
-        "Crates compiled into binaries/linux64/*.so (normal dependencies of gearbox-nvh for\n\
-         x86_64-unknown-linux-gnu, from `cargo metadata`), with the licence files each crate ships.\n\
-         The Rust standard library (MIT OR Apache-2.0) is compiled in as well: see rust-std/.\n\n",
+        "Crates linked into binaries/linux64/*.so: every normal dependency of the gearbox-nvh\n\
+         package for x86_64-unknown-linux-gnu, from `cargo metadata` (a superset: the linker drops\n\
+         code the FMI functions never reach, e.g. the plotting used only by the command line), with\n\
+         the licence files each crate ships. The Rust standard library (MIT OR Apache-2.0) is\n\
+         compiled in as well: see rust-std-toolchain/.\n\n",
     );
     for e in lic {
         s.push_str(&format!(
