@@ -114,8 +114,13 @@ fn license_index(lic: &[LicenseEntry]) -> String {
          compiled in as well: see rust-std-toolchain/.\n\n",
     );
     for e in lic {
+        let note = if e.files.is_empty() {
+            " (the crate ships no licence file; the licence declared in its Cargo.toml applies)"
+        } else {
+            ""
+        };
         s.push_str(&format!(
-            "{}-{}\t{}\t{} file(s)\n",
+            "{}-{}\t{}\t{} file(s){note}\n",
             e.name,
             e.version,
             e.license,
