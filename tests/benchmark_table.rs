@@ -9,7 +9,12 @@ fn every_row_of_the_model_md_table_passes() {
     let failed: Vec<String> = rows
         .iter()
         .filter(|r| !r.pass)
-        .map(|r| format!("{}: paper {} computed {} tol {}", r.id, r.paper, r.computed, r.tolerance))
+        .map(|r| {
+            format!(
+                "{}: paper {} computed {} tol {}",
+                r.id, r.paper, r.computed, r.tolerance
+            )
+        })
         .collect();
     assert!(failed.is_empty(), "rows failed: {failed:#?}");
     assert_eq!(rows.len(), 33);

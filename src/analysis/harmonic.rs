@@ -29,7 +29,10 @@ pub fn modal(modes: &Modes, omega: f64, force: &CVector, retained: usize) -> CVe
         let phi = modes.shapes.column(r);
         let f_r: Complex64 = (0..n).map(|i| force[i] * phi[i]).sum();
         let w = modes.omega[r];
-        let denom = Complex64::new(w * w - omega * omega, 2.0 * modes.damping_ratio[r] * w * omega);
+        let denom = Complex64::new(
+            w * w - omega * omega,
+            2.0 * modes.damping_ratio[r] * w * omega,
+        );
         let eta = f_r / denom;
         for i in 0..n {
             q[i] += eta * phi[i];

@@ -109,7 +109,13 @@ pub fn sweep(model: &Model, order: u32, from: f64, to: f64, points: usize) -> Sw
         .map(|i| from + (to - from) * i as f64 / (n - 1) as f64)
         .collect();
     let pts: Vec<OrderPoint> = rpms.iter().map(|&r| ev.at(r)).collect();
-    let metric = |p: &OrderPoint| if p.spl_db.is_nan() { p.u.ln() } else { p.spl_db };
+    let metric = |p: &OrderPoint| {
+        if p.spl_db.is_nan() {
+            p.u.ln()
+        } else {
+            p.spl_db
+        }
+    };
     let mut peaks = Vec::new();
     for i in 1..n - 1 {
         let (a, b, c) = (metric(&pts[i - 1]), metric(&pts[i]), metric(&pts[i + 1]));

@@ -46,7 +46,10 @@ fn resolve(model: &Model, vars: &[Variation]) -> Result<Vec<Resolved>, ModelErro
                 Some(p) => targets.push((p.target, params::get(model.spec(), p.target))),
                 None => errors.push(FieldError::new(
                     format!("variations[{i}].parameters[{j}]"),
-                    format!("`{name}` is not a parameter of model `{}`", model.spec().name),
+                    format!(
+                        "`{name}` is not a parameter of model `{}`",
+                        model.spec().name
+                    ),
                 )),
             }
         }

@@ -28,6 +28,9 @@ pub struct ModelFile {
     #[serde(default)]
     pub operating: Operating,
     pub acoustics: Option<Acoustics>,
+    /// Transient solver controls (defaults: explicit Dormand-Prince 5(4), rtol 1e-8).
+    #[serde(default)]
+    pub solver: Solver,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -180,6 +183,18 @@ pub struct Mesh {
     pub stiffness_variation: StiffnessVariation,
     #[serde(default)]
     pub excitation: MeshExcitation,
+    /// Where the transient model takes the mesh stiffness from: `internal` (k_mean and the
+    /// Fourier variation) or `external` (the streamed input `<mesh>_km_ext`).
+    #[serde(default)]
+    pub stiffness_source: StiffnessSource,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum StiffnessSource {
+    #[default]
+    Internal,
+    External,
 }
 
 /// A support element: linear or Hertzian `F = k*d^n` with an optional radial clearance.
@@ -217,6 +232,76 @@ pub struct Operating {
     /// Static mesh force F0 along the line of action, N (first mesh).
     #[serde(default)]
     pub mesh_load: f64,
+    /// `speed`: the pinion speed is prescribed (`speed_rpm`, the input `op_speed`);
+    /// `torque`: pinion and gear of the first mesh are free rotational coordinates driven by
+    /// `drive_torque` and braked by `load_torque` (`speed_rpm` is then the initial speed).
+    #[serde(default)]
+    pub drive: Drive,
+    /// Driving torque on the pinion of the first mesh, N m (torque-driven models).
+    #[serde(default)]
+    pub drive_torque: f64,
+    /// Load torque on the gear of the first mesh, N m, opposing its rotation.
+    #[serde(default)]
+    pub load_torque: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Drive {
+    #[default]
+    Speed,
+    Torque,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SolverMethod {
+    /// Adaptive Dormand-Prince 5(4) with dense output.
+    #[default]
+    Explicit,
+    /// L-stable TR-BDF2 (Newton, finite-difference Jacobian) for stiff models.
+    Implicit,
+}
+
+/// Transient solver controls (FMU parameters `sol_method`, `sol_rtol`, `sol_atol`,
+/// `sol_max_step`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Solver {
+    #[serde(default)]
+    pub method: SolverMethod,
+    /// Relative tolerance, in (0, 0.1).
+    #[serde(default = "default_rtol")]
+    pub rtol: f64,
+    /// Absolute tolerance on displacements (m) and velocities (m/s), > 0.
+    #[serde(default = "default_atol")]
+    pub atol: f64,
+    /// Largest internal step, s, > 0.
+    #[serde(default = "default_max_step")]
+    pub max_step: f64,
+}
+
+fn default_rtol() -> f64 {
+    1e-8
+}
+
+fn default_atol() -> f64 {
+    1e-14
+}
+
+fn default_max_step() -> f64 {
+    1e-5
+}
+
+impl Default for Solver {
+    fn default() -> Self {
+        Self {
+            method: SolverMethod::Explicit,
+            rtol: default_rtol(),
+            atol: default_atol(),
+            max_step: default_max_step(),
+        }
+    }
 }
 
 fn default_speed() -> f64 {
@@ -228,6 +313,9 @@ impl Default for Operating {
         Self {
             speed_rpm: default_speed(),
             mesh_load: 0.0,
+            drive: Drive::Speed,
+            drive_torque: 0.0,
+            load_torque: 0.0,
         }
     }
 }

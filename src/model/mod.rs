@@ -51,7 +51,11 @@ impl Model {
                 serde_json::error::Category::Data => ModelError::Invalid {
                     source: source.to_string(),
                     errors: vec![FieldError::new(
-                        if path == "." { "(top level)".into() } else { path },
+                        if path == "." {
+                            "(top level)".into()
+                        } else {
+                            path
+                        },
                         strip_position(&inner.to_string()),
                     )],
                 },
@@ -70,7 +74,11 @@ impl Model {
     pub fn new(spec: ModelFile, source: &str) -> Result<Model, ModelError> {
         let mut errors = validate::check(&spec);
         if errors.is_empty() {
-            errors.extend(rigid_body_modes(&Structure::assemble(&spec)));
+            let free_rotation_ok = spec.operating.drive == format::Drive::Torque;
+            errors.extend(rigid_body_modes(
+                &Structure::assemble(&spec),
+                free_rotation_ok,
+            ));
         }
         if errors.is_empty() {
             Ok(Model { spec })
@@ -123,13 +131,20 @@ fn strip_position(msg: &str) -> String {
 }
 
 /// Rigid-body modes of the linearised stiffness (meshes at their mean stiffness): each one is
-/// reported with the coordinates that move in it.
-fn rigid_body_modes(s: &Structure) -> Vec<FieldError> {
+/// reported with the coordinates that move in it. A torque-driven model may rotate freely:
+/// modes in which only rotational coordinates move are then allowed.
+fn rigid_body_modes(s: &Structure, free_rotation_ok: bool) -> Vec<FieldError> {
     let k = s.k_total();
     let Some((values, vectors)) = generalized_symmetric_eigen(&k, &s.m) else {
-        return vec![FieldError::new("coordinates", "mass matrix is not positive definite")];
+        return vec![FieldError::new(
+            "coordinates",
+            "mass matrix is not positive definite",
+        )];
     };
-    let scale = values.iter().fold(0.0f64, |a, v| a.max(v.abs())).max(1e-300);
+    let scale = values
+        .iter()
+        .fold(0.0f64, |a, v| a.max(v.abs()))
+        .max(1e-300);
     let mut out = Vec::new();
     for (i, &lambda) in values.iter().enumerate() {
         if lambda > 1e-10 * scale {
@@ -141,6 +156,12 @@ fn rigid_body_modes(s: &Structure) -> Vec<FieldError> {
             .filter(|&j| col[j].abs() > 0.05 * peak)
             .map(|j| s.names[j].as_str())
             .collect();
+        let rotational_only = (0..s.dof())
+            .filter(|&j| col[j].abs() > 1e-6 * peak)
+            .all(|j| s.kinds[j] == format::CoordinateKind::Rotational);
+        if free_rotation_ok && rotational_only {
+            continue;
+        }
         out.push(FieldError::new(
             "springs",
             format!(

@@ -16,6 +16,12 @@ pub enum Target {
     Bearing(usize, BearingField),
     Speed,
     MeshLoad,
+    DriveTorque,
+    LoadTorque,
+    SolverMethod,
+    SolverRtol,
+    SolverAtol,
+    SolverMaxStep,
     Density,
     SoundSpeed,
     RadiatorArea(usize),
@@ -63,13 +69,33 @@ fn p(name: String, unit: &'static str, description: String, target: Target) -> P
 /// Every parameter of the model, in a stable order.
 pub fn parameters(model: &ModelFile) -> Vec<Parameter> {
     let mut out = Vec::new();
-    out.push(p("op_speed".into(), "rpm", "pinion speed".into(), Target::Speed));
+    out.push(p(
+        "op_speed".into(),
+        "rpm",
+        "pinion speed".into(),
+        Target::Speed,
+    ));
     out.push(p(
         "op_mesh_load".into(),
         "N",
         "static mesh force F0 along the line of action".into(),
         Target::MeshLoad,
     ));
+    if model.operating.drive == Drive::Torque {
+        out.push(p(
+            "op_drive_torque".into(),
+            "N.m",
+            "driving torque on the pinion".into(),
+            Target::DriveTorque,
+        ));
+        out.push(p(
+            "op_load_torque".into(),
+            "N.m",
+            "load torque on the gear".into(),
+            Target::LoadTorque,
+        ));
+    }
+    solver_parameters(&mut out);
     for (i, c) in model.coordinates.iter().enumerate() {
         out.push(match c.kind {
             CoordinateKind::Translational => p(
@@ -114,18 +140,65 @@ pub fn parameters(model: &ModelFile) -> Vec<Parameter> {
         bearing_parameters(&mut out, i, b);
     }
     if let Some(a) = &model.acoustics {
-        out.push(p("ac_rho".into(), "kg/m3", "density of the acoustic medium".into(), Target::Density));
-        out.push(p("ac_c".into(), "m/s", "speed of sound".into(), Target::SoundSpeed));
+        out.push(p(
+            "ac_rho".into(),
+            "kg/m3",
+            "density of the acoustic medium".into(),
+            Target::Density,
+        ));
+        out.push(p(
+            "ac_c".into(),
+            "m/s",
+            "speed of sound".into(),
+            Target::SoundSpeed,
+        ));
         for (i, r) in a.radiators.iter().enumerate() {
             let d = format!("radiating area driven by {}", r.coordinate);
-            out.push(p(format!("{}_area", r.name), "m2", d, Target::RadiatorArea(i)));
+            out.push(p(
+                format!("{}_area", r.name),
+                "m2",
+                d,
+                Target::RadiatorArea(i),
+            ));
         }
         for (i, r) in a.receivers.iter().enumerate() {
             let d = format!("distance of receiver {} from the radiators", r.name);
-            out.push(p(format!("{}_distance", r.name), "m", d, Target::ReceiverDistance(i)));
+            out.push(p(
+                format!("{}_distance", r.name),
+                "m",
+                d,
+                Target::ReceiverDistance(i),
+            ));
         }
     }
     out
+}
+
+fn solver_parameters(out: &mut Vec<Parameter>) {
+    out.push(p(
+        "sol_method".into(),
+        "1",
+        "transient method: 0 explicit Dormand-Prince 5(4), 1 implicit TR-BDF2".into(),
+        Target::SolverMethod,
+    ));
+    out.push(p(
+        "sol_rtol".into(),
+        "1",
+        "relative tolerance of the transient solver".into(),
+        Target::SolverRtol,
+    ));
+    out.push(p(
+        "sol_atol".into(),
+        "m",
+        "absolute tolerance of the transient solver".into(),
+        Target::SolverAtol,
+    ));
+    out.push(p(
+        "sol_max_step".into(),
+        "s",
+        "largest internal step of the transient solver".into(),
+        Target::SolverMaxStep,
+    ));
 }
 
 fn stiffness_unit(model: &ModelFile, coord: &str) -> &'static str {
@@ -143,35 +216,95 @@ fn stiffness_unit(model: &ModelFile, coord: &str) -> &'static str {
 fn mesh_parameters(out: &mut Vec<Parameter>, i: usize, m: &Mesh) {
     let n = &m.name;
     let t = |f| Target::Mesh(i, f);
-    out.push(p(format!("{n}_k_mean"), "N/m", "mean mesh stiffness k_bar".into(), t(MeshField::KMean)));
-    out.push(p(format!("{n}_c_mesh"), "N.s/m", "mesh damping c_m".into(), t(MeshField::Damping)));
-    out.push(p(format!("{n}_backlash"), "m", "total backlash b".into(), t(MeshField::Backlash)));
+    out.push(p(
+        format!("{n}_k_mean"),
+        "N/m",
+        "mean mesh stiffness k_bar".into(),
+        t(MeshField::KMean),
+    ));
+    out.push(p(
+        format!("{n}_c_mesh"),
+        "N.s/m",
+        "mesh damping c_m".into(),
+        t(MeshField::Damping),
+    ));
+    out.push(p(
+        format!("{n}_backlash"),
+        "m",
+        "total backlash b".into(),
+        t(MeshField::Backlash),
+    ));
     out.push(p(
         format!("{n}_force_amp"),
         "N",
         "equivalent harmonic mesh force (peak)".into(),
         t(MeshField::ForceAmp),
     ));
-    out.push(p(format!("{n}_te_mean"), "m", "mean transmission error e0".into(), t(MeshField::TeMean)));
+    out.push(p(
+        format!("{n}_te_mean"),
+        "m",
+        "mean transmission error e0".into(),
+        t(MeshField::TeMean),
+    ));
     for h in 0..m.transmission_error.harmonics.len() {
         let k = h + 1;
-        out.push(p(format!("{n}_te_amp[{k}]"), "m", format!("TE amplitude, mesh harmonic {k}"), t(MeshField::TeAmp(h))));
-        out.push(p(format!("{n}_te_phase[{k}]"), "rad", format!("TE phase, mesh harmonic {k}"), t(MeshField::TePhase(h))));
+        out.push(p(
+            format!("{n}_te_amp[{k}]"),
+            "m",
+            format!("TE amplitude, mesh harmonic {k}"),
+            t(MeshField::TeAmp(h)),
+        ));
+        out.push(p(
+            format!("{n}_te_phase[{k}]"),
+            "rad",
+            format!("TE phase, mesh harmonic {k}"),
+            t(MeshField::TePhase(h)),
+        ));
     }
     for h in 0..m.stiffness_variation.harmonics.len() {
         let k = h + 1;
-        out.push(p(format!("{n}_km_rel[{k}]"), "1", format!("relative mesh-stiffness amplitude, harmonic {k}"), t(MeshField::KmRel(h))));
-        out.push(p(format!("{n}_km_phase[{k}]"), "rad", format!("mesh-stiffness phase, harmonic {k}"), t(MeshField::KmPhase(h))));
+        out.push(p(
+            format!("{n}_km_rel[{k}]"),
+            "1",
+            format!("relative mesh-stiffness amplitude, harmonic {k}"),
+            t(MeshField::KmRel(h)),
+        ));
+        out.push(p(
+            format!("{n}_km_phase[{k}]"),
+            "rad",
+            format!("mesh-stiffness phase, harmonic {k}"),
+            t(MeshField::KmPhase(h)),
+        ));
     }
 }
 
 fn bearing_parameters(out: &mut Vec<Parameter>, i: usize, b: &Bearing) {
     let n = &b.name;
     let t = |f| Target::Bearing(i, f);
-    out.push(p(format!("{n}_k"), "N/m", "bearing stiffness k (F = k d^n)".into(), t(BearingField::Stiffness)));
-    out.push(p(format!("{n}_c"), "N.s/m", "bearing damping".into(), t(BearingField::Damping)));
-    out.push(p(format!("{n}_clearance"), "m", "radial clearance".into(), t(BearingField::Clearance)));
-    out.push(p(format!("{n}_exponent"), "1", "load exponent n".into(), t(BearingField::Exponent)));
+    out.push(p(
+        format!("{n}_k"),
+        "N/m",
+        "bearing stiffness k (F = k d^n)".into(),
+        t(BearingField::Stiffness),
+    ));
+    out.push(p(
+        format!("{n}_c"),
+        "N.s/m",
+        "bearing damping".into(),
+        t(BearingField::Damping),
+    ));
+    out.push(p(
+        format!("{n}_clearance"),
+        "m",
+        "radial clearance".into(),
+        t(BearingField::Clearance),
+    ));
+    out.push(p(
+        format!("{n}_exponent"),
+        "1",
+        "load exponent n".into(),
+        t(BearingField::Exponent),
+    ));
 }
 
 /// Find a parameter by name.
@@ -200,6 +333,15 @@ pub fn get(model: &ModelFile, target: Target) -> f64 {
         }
         Target::Speed => model.operating.speed_rpm,
         Target::MeshLoad => model.operating.mesh_load,
+        Target::DriveTorque => model.operating.drive_torque,
+        Target::LoadTorque => model.operating.load_torque,
+        Target::SolverMethod => match model.solver.method {
+            SolverMethod::Explicit => 0.0,
+            SolverMethod::Implicit => 1.0,
+        },
+        Target::SolverRtol => model.solver.rtol,
+        Target::SolverAtol => model.solver.atol,
+        Target::SolverMaxStep => model.solver.max_step,
         Target::Density => acoustics(model).map_or(0.0, |a| a.density),
         Target::SoundSpeed => acoustics(model).map_or(0.0, |a| a.sound_speed),
         Target::RadiatorArea(i) => acoustics(model).map_or(0.0, |a| a.radiators[i].area),
@@ -246,7 +388,23 @@ pub fn set(model: &mut ModelFile, target: Target, v: f64) {
         }
         Target::Speed => model.operating.speed_rpm = v,
         Target::MeshLoad => model.operating.mesh_load = v,
-        Target::Density | Target::SoundSpeed | Target::RadiatorArea(_) | Target::ReceiverDistance(_) => {
+        Target::DriveTorque => model.operating.drive_torque = v,
+        Target::LoadTorque => model.operating.load_torque = v,
+        // Any value other than 1 selects the default explicit method.
+        Target::SolverMethod => {
+            model.solver.method = if v == 1.0 {
+                SolverMethod::Implicit
+            } else {
+                SolverMethod::Explicit
+            }
+        }
+        Target::SolverRtol => model.solver.rtol = v,
+        Target::SolverAtol => model.solver.atol = v,
+        Target::SolverMaxStep => model.solver.max_step = v,
+        Target::Density
+        | Target::SoundSpeed
+        | Target::RadiatorArea(_)
+        | Target::ReceiverDistance(_) => {
             if let Some(a) = model.acoustics.as_mut() {
                 match target {
                     Target::Density => a.density = v,

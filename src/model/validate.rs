@@ -92,8 +92,8 @@ pub fn check(model: &ModelFile) -> Vec<FieldError> {
     for (i, b) in model.bearings.iter().enumerate() {
         check_bearing(&mut c, &format!("bearings[{i}]"), b, &coords);
     }
-    c.non_negative("operating.speed_rpm", model.operating.speed_rpm);
-    c.finite("operating.mesh_load", model.operating.mesh_load);
+    check_operating(&mut c, model, &coords);
+    check_solver(&mut c, &model.solver);
     if let Some(a) = &model.acoustics {
         check_acoustics(&mut c, a, &coords);
     }
@@ -102,7 +102,9 @@ pub fn check(model: &ModelFile) -> Vec<FieldError> {
 
 fn check_model_name(c: &mut Checker, name: &str) {
     let ok = name.starts_with(|ch: char| ch.is_ascii_alphabetic() || ch == '_')
-        && name.chars().all(|ch| ch.is_ascii_alphanumeric() || ch == '_');
+        && name
+            .chars()
+            .all(|ch| ch.is_ascii_alphanumeric() || ch == '_');
     if !ok {
         c.fail(
             "name",
@@ -120,7 +122,10 @@ fn check_coordinates(c: &mut Checker, model: &ModelFile) -> HashMap<String, Coor
         let p = format!("coordinates[{i}]");
         c.element_name(&format!("{p}.name"), &q.name, &PREFIXES);
         if q.name == GROUND {
-            c.fail(format!("{p}.name"), "`ground` is reserved for the fixed frame");
+            c.fail(
+                format!("{p}.name"),
+                "`ground` is reserved for the fixed frame",
+            );
         }
         let (needed, other, value, extra) = match q.kind {
             CoordinateKind::Translational => ("mass", "inertia", q.mass, q.inertia),
@@ -225,7 +230,13 @@ fn check_gear_side(
     side: &GearSide,
     coords: &HashMap<String, CoordinateKind>,
 ) {
-    check_coordinate_ref(c, &format!("{p}.coordinate"), &side.coordinate, coords, false);
+    check_coordinate_ref(
+        c,
+        &format!("{p}.coordinate"),
+        &side.coordinate,
+        coords,
+        false,
+    );
     if side.teeth == 0 {
         c.fail(format!("{p}.teeth"), "must be at least 1");
     }
@@ -285,11 +296,18 @@ fn check_mesh(c: &mut Checker, p: &str, m: &Mesh, coords: &HashMap<String, Coord
     );
     let kp = format!("{p}.stiffness_variation.harmonics");
     check_harmonics(c, &kp, &m.stiffness_variation.harmonics);
-    let swing: f64 = m.stiffness_variation.harmonics.iter().map(|h| h.amp.abs()).sum();
+    let swing: f64 = m
+        .stiffness_variation
+        .harmonics
+        .iter()
+        .map(|h| h.amp.abs())
+        .sum();
     if swing >= 1.0 {
         c.fail(
             kp,
-            format!("relative amplitudes sum to {swing}: the mesh stiffness would not stay positive"),
+            format!(
+                "relative amplitudes sum to {swing}: the mesh stiffness would not stay positive"
+            ),
         );
     }
     c.non_negative(&format!("{p}.excitation.force_amp"), m.excitation.force_amp);
@@ -297,6 +315,50 @@ fn check_mesh(c: &mut Checker, p: &str, m: &Mesh, coords: &HashMap<String, Coord
     if m.excitation.order == 0 {
         c.fail(format!("{p}.excitation.order"), "must be at least 1");
     }
+}
+
+fn check_operating(c: &mut Checker, model: &ModelFile, coords: &HashMap<String, CoordinateKind>) {
+    let op = &model.operating;
+    c.finite("operating.mesh_load", op.mesh_load);
+    c.finite("operating.drive_torque", op.drive_torque);
+    c.finite("operating.load_torque", op.load_torque);
+    if op.drive == Drive::Speed {
+        c.non_negative("operating.speed_rpm", op.speed_rpm);
+        return;
+    }
+    c.finite("operating.speed_rpm", op.speed_rpm);
+    if model.meshes.is_empty() {
+        c.fail(
+            "operating.drive",
+            "a torque-driven model needs at least one mesh",
+        );
+    }
+    for (i, m) in model.meshes.iter().enumerate() {
+        let sides = [("pinion", &m.pinion), ("gear", &m.gear)];
+        for (side, g) in sides {
+            // Only the first mesh's gear carries the load torque; every pinion sets a phase.
+            if side == "gear" && i > 0 {
+                continue;
+            }
+            if coords.get(&g.coordinate) == Some(&CoordinateKind::Translational) {
+                c.fail(
+                    format!("meshes[{i}].{side}.coordinate"),
+                    "a torque-driven model needs a rotational coordinate here (its angle sets the mesh phase and carries the torque)",
+                );
+            }
+        }
+    }
+}
+
+fn check_solver(c: &mut Checker, s: &Solver) {
+    if c.finite("solver.rtol", s.rtol) && !(s.rtol > 0.0 && s.rtol < 0.1) {
+        c.fail(
+            "solver.rtol",
+            format!("must lie in (0, 0.1), got {}", s.rtol),
+        );
+    }
+    c.positive("solver.atol", s.atol);
+    c.positive("solver.max_step", s.max_step);
 }
 
 fn check_harmonics(c: &mut Checker, p: &str, hs: &[Harmonic]) {

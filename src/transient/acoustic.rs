@@ -1,0 +1,261 @@
+//! Receiver pressure of the compact baffled radiators, `p_k(t) = s(t - r_k/c) / r_k` with the
+//! source term `s = sum rho*S*a_rad / (2*pi)`, and the levels.
+//!
+//! The source is sampled on a uniform grid (`DT`) by linear interpolation between the
+//! accelerations at internal step ends (exact values from the FSAL stage); a fixed-size ring
+//! buffer holds the last `max r/c` seconds. Levels are computed on the same grid:
+//! `ac_spl_fast` is the exponential "fast" weighting (tau = 0.125 s) of p^2; `ac_spl_steady`
+//! the mean of p^2 over the latest completed window of whole mesh periods (at least
+//! `STEADY_WINDOW` long; the window closes when the first mesh's phase passes a multiple of
+//! 2 pi).
+
+use super::state_io::{Reader, Writer};
+use crate::analysis::acoustics::P_REF;
+use crate::model::Model;
+use std::f64::consts::PI;
+
+/// Grid spacing of the source samples, s (400 kHz).
+pub const DT: f64 = 2.5e-6;
+pub const TAU_FAST: f64 = 0.125;
+pub const STEADY_WINDOW: f64 = 0.02;
+/// Levels report at least this (no sound yet): -100 dB re 20 uPa.
+const FLOOR_P2: f64 = P_REF * P_REF * 1e-10;
+
+#[derive(Debug, Clone, PartialEq)]
+struct Receiver {
+    r: f64,
+    delay: f64,
+    p2_fast: f64,
+    sum_p2: f64,
+    count: u64,
+    steady_p2: f64,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Acoustics {
+    /// (coordinate, rho*S/(2 pi)).
+    radiators: Vec<(usize, f64)>,
+    receivers: Vec<Receiver>,
+    ring: Vec<f64>,
+    /// Grid origin and number of samples written.
+    t0: f64,
+    written: u64,
+    /// Source at the last processed time.
+    t_last: f64,
+    s_last: f64,
+    period_last: f64,
+    /// Mesh period count at the newest grid sample (window boundaries).
+    period_grid: f64,
+    fast_factor: f64,
+}
+
+impl Acoustics {
+    pub fn new(model: &Model) -> Acoustics {
+        let s = model.structure();
+        let (radiators, receivers) = match &model.spec().acoustics {
+            Some(a) => (
+                a.radiators
+                    .iter()
+                    .filter_map(|r| {
+                        s.index_of(&r.coordinate)
+                            .map(|i| (i, a.density * r.area / (2.0 * PI)))
+                    })
+                    .collect(),
+                a.receivers
+                    .iter()
+                    .map(|r| Receiver {
+                        r: r.distance,
+                        delay: r.distance / a.sound_speed,
+                        p2_fast: 0.0,
+                        sum_p2: 0.0,
+                        count: 0,
+                        steady_p2: 0.0,
+                    })
+                    .collect::<Vec<_>>(),
+            ),
+            None => (Vec::new(), Vec::new()),
+        };
+        let max_delay = receivers.iter().map(|r| r.delay).fold(0.0, f64::max);
+        let cap = if receivers.is_empty() {
+            0
+        } else {
+            (max_delay / DT).ceil() as usize + 4
+        };
+        Acoustics {
+            radiators,
+            receivers,
+            ring: vec![0.0; cap],
+            t0: 0.0,
+            written: 0,
+            t_last: 0.0,
+            s_last: 0.0,
+            period_last: 0.0,
+            period_grid: 0.0,
+            fast_factor: 1.0 - (-DT / TAU_FAST).exp(),
+        }
+    }
+
+    pub fn receivers(&self) -> usize {
+        self.receivers.len()
+    }
+
+    /// Restart at time `t` with source value `s` (nothing heard before `t + r/c`).
+    pub fn restart(&mut self, t: f64, s: f64, period: f64) {
+        self.ring.fill(0.0);
+        self.t0 = t;
+        self.written = 0;
+        self.t_last = t;
+        self.s_last = s;
+        self.period_last = period;
+        self.period_grid = period;
+        for r in &mut self.receivers {
+            r.p2_fast = 0.0;
+            r.sum_p2 = 0.0;
+            r.count = 0;
+            r.steady_p2 = 0.0;
+        }
+    }
+
+    /// Source term from the accelerations `a`.
+    #[inline]
+    pub fn source(&self, a: &[f64]) -> f64 {
+        self.radiators.iter().map(|&(i, c)| c * a[i]).sum()
+    }
+
+    /// Source value at grid index `k` (0 before the start), linear between grid samples;
+    /// `k` must not be ahead of the newest sample.
+    #[inline]
+    fn sample(&self, k: u64) -> f64 {
+        let cap = self.ring.len() as u64;
+        self.ring[(k % cap) as usize]
+    }
+
+    /// Source at time `td <= t_last`, interpolated on the grid; the newest stretch after the
+    /// last grid sample uses the last processed value.
+    fn source_at(&self, td: f64) -> f64 {
+        if td < self.t0 || self.written == 0 {
+            return 0.0;
+        }
+        let x = (td - self.t0) / DT;
+        let i = x.floor() as u64;
+        let last = self.written - 1;
+        if i >= last {
+            let t_grid = self.t0 + last as f64 * DT;
+            let s_grid = self.sample(last);
+            let span = self.t_last - t_grid;
+            if span <= 0.0 {
+                return s_grid;
+            }
+            let w = ((td - t_grid) / span).clamp(0.0, 1.0);
+            return s_grid + w * (self.s_last - s_grid);
+        }
+        let w = x - i as f64;
+        self.sample(i) + w * (self.sample(i + 1) - self.sample(i))
+    }
+
+    /// Process the stretch from the last time to `t1` where the source is `s1` and the first
+    /// mesh's phase in periods is `period1` (both linear in between).
+    pub fn advance(&mut self, t1: f64, s1: f64, period1: f64) {
+        if self.receivers.is_empty() {
+            return;
+        }
+        let (t0, s0, p0) = (self.t_last, self.s_last, self.period_last);
+        let span = t1 - t0;
+        loop {
+            let tk = self.t0 + self.written as f64 * DT;
+            if tk > t1 {
+                break;
+            }
+            let w = if span > 0.0 {
+                ((tk - t0) / span).clamp(0.0, 1.0)
+            } else {
+                1.0
+            };
+            let cap = self.ring.len() as u64;
+            self.ring[(self.written % cap) as usize] = s0 + w * (s1 - s0);
+            self.written += 1;
+            self.t_last = tk;
+            self.s_last = s0 + w * (s1 - s0);
+            let period = p0 + w * (period1 - p0);
+            self.levels(tk, period);
+        }
+        self.t_last = t1;
+        self.s_last = s1;
+        self.period_last = period1;
+    }
+
+    /// The source jumps at the current time (an impact changes the acceleration).
+    pub fn jump(&mut self, s: f64) {
+        self.s_last = s;
+    }
+
+    fn levels(&mut self, tk: f64, period: f64) {
+        let new_period = period.floor() != self.period_grid.floor();
+        self.period_grid = period;
+        for j in 0..self.receivers.len() {
+            let p = self.source_at(tk - self.receivers[j].delay) / self.receivers[j].r;
+            let ff = self.fast_factor;
+            let r = &mut self.receivers[j];
+            r.p2_fast += ff * (p * p - r.p2_fast);
+            r.sum_p2 += p * p;
+            r.count += 1;
+            let long = r.count as f64 * DT >= STEADY_WINDOW;
+            if new_period && long {
+                r.steady_p2 = r.sum_p2 / r.count as f64;
+                r.sum_p2 = 0.0;
+                r.count = 0;
+            }
+        }
+    }
+
+    /// Pressure at receiver `k` at time `t` (the current time).
+    pub fn pressure(&self, k: usize, t: f64) -> f64 {
+        let r = &self.receivers[k];
+        self.source_at(t - r.delay) / r.r
+    }
+
+    pub fn spl_fast(&self, k: usize) -> f64 {
+        level(self.receivers[k].p2_fast)
+    }
+
+    pub fn spl_steady(&self, k: usize) -> f64 {
+        level(self.receivers[k].steady_p2)
+    }
+
+    pub fn write(&self, w: &mut Writer) {
+        w.f64s(&self.ring);
+        w.f64(self.t0);
+        w.u64(self.written);
+        w.f64(self.t_last);
+        w.f64(self.s_last);
+        w.f64(self.period_last);
+        w.f64(self.period_grid);
+        for r in &self.receivers {
+            w.f64(r.p2_fast);
+            w.f64(r.sum_p2);
+            w.u64(r.count);
+            w.f64(r.steady_p2);
+        }
+    }
+
+    pub fn read(&mut self, rd: &mut Reader<'_>) -> Result<(), String> {
+        rd.f64s_into(&mut self.ring, "acoustic buffer")?;
+        self.t0 = rd.f64()?;
+        self.written = rd.u64()?;
+        self.t_last = rd.f64()?;
+        self.s_last = rd.f64()?;
+        self.period_last = rd.f64()?;
+        self.period_grid = rd.f64()?;
+        for r in &mut self.receivers {
+            r.p2_fast = rd.f64()?;
+            r.sum_p2 = rd.f64()?;
+            r.count = rd.u64()?;
+            r.steady_p2 = rd.f64()?;
+        }
+        Ok(())
+    }
+}
+
+fn level(p2: f64) -> f64 {
+    10.0 * (p2.max(FLOOR_P2) / (P_REF * P_REF)).log10()
+}

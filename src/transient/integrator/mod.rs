@@ -1,0 +1,155 @@
+//! Adaptive one-step integrators with dense output, behind one enum so the driver (and the
+//! event location on the dense output) is shared. Both are FSAL: `f0` holds `f(t, y)` at the
+//! step start.
+
+pub mod dopri;
+pub mod implicit;
+
+use super::system::System;
+use super::Method;
+
+#[derive(Debug, Clone)]
+pub enum Stepper {
+    Dopri(dopri::Dopri5),
+    TrBdf2(implicit::TrBdf2),
+}
+
+/// Outcome of an attempted step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Attempt {
+    /// Weighted RMS error norm (accept when <= 1).
+    Error(f64),
+    /// The implicit stages did not converge.
+    NoConvergence,
+}
+
+impl Stepper {
+    pub fn new(method: Method, sys: &System) -> Stepper {
+        let l = &sys.layout;
+        match method {
+            Method::Explicit => Stepper::Dopri(dopri::Dopri5::new(l.len)),
+            Method::Implicit => Stepper::TrBdf2(implicit::TrBdf2::new(l.len, l.n_err)),
+        }
+    }
+
+    /// Order of the error estimate (for step-size control).
+    pub fn error_order(&self) -> f64 {
+        match self {
+            Stepper::Dopri(_) => 5.0,
+            Stepper::TrBdf2(_) => 3.0,
+        }
+    }
+
+    pub fn f0_mut(&mut self) -> &mut [f64] {
+        match self {
+            Stepper::Dopri(s) => s.f0_mut(),
+            Stepper::TrBdf2(s) => s.f0_mut(),
+        }
+    }
+
+    pub fn f0(&self) -> &[f64] {
+        match self {
+            Stepper::Dopri(s) => s.f0(),
+            Stepper::TrBdf2(s) => s.f0(),
+        }
+    }
+
+    pub fn y_new(&self) -> &[f64] {
+        match self {
+            Stepper::Dopri(s) => s.y_new(),
+            Stepper::TrBdf2(s) => s.y_new(),
+        }
+    }
+
+    pub fn f_new(&self) -> &[f64] {
+        match self {
+            Stepper::Dopri(s) => s.f_new(),
+            Stepper::TrBdf2(s) => s.f_new(),
+        }
+    }
+
+    pub fn attempt(&mut self, sys: &System, t: f64, y: &[f64], h: f64) -> Attempt {
+        match self {
+            Stepper::Dopri(s) => {
+                s.attempt(sys, t, y, h);
+                Attempt::Error(error_norm(sys, y, s.y_new(), s.err()))
+            }
+            Stepper::TrBdf2(s) => {
+                if !s.attempt(sys, t, y, h) {
+                    return Attempt::NoConvergence;
+                }
+                Attempt::Error(error_norm(sys, y, s.y_new(), s.err()))
+            }
+        }
+    }
+
+    /// Make the dense output of the attempted step available (before `accept`).
+    pub fn prepare_dense(&mut self, y: &[f64], h: f64) {
+        if let Stepper::Dopri(s) = self {
+            s.prepare_dense(y, h);
+        }
+    }
+
+    pub fn dense(&self, theta: f64, out: &mut [f64]) {
+        match self {
+            Stepper::Dopri(s) => s.dense(theta, out),
+            Stepper::TrBdf2(s) => s.dense(theta, out),
+        }
+    }
+
+    pub fn accept(&mut self) {
+        match self {
+            Stepper::Dopri(s) => s.accept(),
+            Stepper::TrBdf2(s) => s.accept(),
+        }
+    }
+}
+
+/// Weighted RMS norm of the error over the controlled components; non-finite candidates give
+/// infinity (the step is rejected and shrunk).
+fn error_norm(sys: &System, y: &[f64], ynew: &[f64], err: &[f64]) -> f64 {
+    let n = sys.layout.n_err;
+    let mut s = 0.0;
+    for i in 0..n {
+        let sc = sys.atol[i] + sys.rtol[i] * y[i].abs().max(ynew[i].abs());
+        s += (err[i] / sc).powi(2);
+    }
+    let v = (s / n.max(1) as f64).sqrt();
+    let finite = ynew.iter().all(|v| v.is_finite());
+    if v.is_finite() && finite {
+        v
+    } else {
+        f64::INFINITY
+    }
+}
+
+/// PI step-size controller (Hairer & Wanner's `dopri5` constants, Gustafsson's idea).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Controller {
+    pub err_old: f64,
+}
+
+impl Default for Controller {
+    fn default() -> Self {
+        Controller { err_old: 1e-4 }
+    }
+}
+
+impl Controller {
+    /// New step size after a step of size `h` with error `err`; `accepted` says whether the
+    /// step passes.
+    pub fn propose(&mut self, h: f64, err: f64, order: f64, accepted: bool) -> f64 {
+        const SAFE: f64 = 0.9;
+        let beta = if order >= 5.0 { 0.04 } else { 0.0 };
+        let expo = 1.0 / order - 0.75 * beta;
+        let fac11 = err.max(1e-300).powf(expo);
+        if accepted {
+            let fac = (fac11 / self.err_old.powf(beta)) / SAFE;
+            let fac = fac.clamp(0.1, 5.0);
+            self.err_old = err.max(1e-4);
+            h / fac
+        } else {
+            h / (fac11 / SAFE).clamp(1.0, 5.0)
+        }
+    }
+}

@@ -1,0 +1,70 @@
+//! Linear limit of the transient model (MODEL.md section 2) against the frequency-domain
+//! solution (independent: a direct complex solve of the dynamic stiffness).
+
+mod common;
+
+use common::*;
+use gearbox_nvh::analysis::harmonic::{direct, mesh_order_load};
+use gearbox_nvh::model::Model;
+use gearbox_nvh::transient::{Simulator, SolverOptions};
+use std::f64::consts::PI;
+
+const RPM: f64 = 3000.0;
+
+fn frequency_domain_panel(model: &Model) -> f64 {
+    let s = model.structure();
+    let omega = 2.0 * PI * 23.0 * RPM / 60.0;
+    let f = mesh_order_load(model.spec(), &s, 1, omega);
+    let q = direct(&s, omega, &f);
+    q[s.index_of("hsg_panel").unwrap()].norm()
+}
+
+fn transient_panel(model: &Model) -> f64 {
+    let mut sim = Simulator::new(model, &SolverOptions::default()).unwrap();
+    // Start transients (slowest: 415 Hz mode, zeta 0.02) decay below 1e-6 by 0.25 s.
+    sim.advance_to(0.25).unwrap();
+    let omega = 2.0 * PI * 23.0 * RPM / 60.0;
+    harmonic_amplitude(&mut sim, output_index(model, "hsg_panel_u"), omega, 20, 32).unwrap()
+}
+
+#[test]
+fn force_excitation_matches_frequency_domain_and_benchmark() {
+    let model = Model::benchmark();
+    let fd = frequency_domain_panel(&model);
+    let td = transient_panel(&model);
+    println!("fd {fd:e} td {td:e} rel {:e}", (td - fd) / fd);
+    assert!(
+        ((td - fd) / fd).abs() < 5e-4,
+        "transient {td:e} vs frequency domain {fd:e}"
+    );
+    assert!(
+        ((td - 1.3914e-7) / 1.3914e-7).abs() < 5e-4,
+        "transient {td:e} vs 1.3914e-7"
+    );
+}
+
+#[test]
+fn te_excitation_includes_mesh_damping_term() {
+    let kg = 1.2e9;
+    let model = benchmark_with(|v| {
+        let m = &mut v["meshes"][0];
+        m["excitation"]["force_amp"] = 0.0.into();
+        m["transmission_error"]["harmonics"][0]["amp"] = (100.0 / kg).into();
+    });
+    let fd = frequency_domain_panel(&model);
+    let td = transient_panel(&model);
+    println!("fd {fd:e} td {td:e} rel {:e}", (td - fd) / fd);
+    assert!(
+        ((td - fd) / fd).abs() < 5e-4,
+        "transient {td:e} vs frequency domain {fd:e}"
+    );
+    // The c_m e' term changes the amplitude by about 0.02 % relative to the force case:
+    // a check that the comparison resolves it.
+    let without_damping_term = frequency_domain_panel(&Model::benchmark());
+    let shift = (fd - without_damping_term) / without_damping_term;
+    assert!(shift.abs() > 5e-5 && shift.abs() < 1e-3, "shift {shift:e}");
+    assert!(
+        ((td - fd) / fd).abs() < shift.abs() / 2.0,
+        "resolves the c_m e' term"
+    );
+}
