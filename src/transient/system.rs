@@ -508,20 +508,22 @@ impl System {
         }
     }
 
-    /// The contact mode the state lies in for element `mode_index`.
+    /// The contact mode the state lies in for element `mode_index`, decided by the same
+    /// expressions as the root functions (so a located root always switches the mode).
     pub fn classify(&self, mode_index: usize, t: f64, y: &[f64]) -> i8 {
         let nm = self.meshes.len();
-        let (v, half) = if mode_index < nm {
-            let b = self.meshes[mode_index].backlash;
-            (self.mesh_x(mode_index, t, y) + 0.5 * b, 0.5 * b)
+        let (upper, lower) = if mode_index < nm {
+            let x = self.mesh_x(mode_index, t, y);
+            (x, -(x + self.meshes[mode_index].backlash))
         } else {
             let j = mode_index - nm;
-            (self.bearing_d(j, y).0, self.bearings[j].clearance)
+            let d = self.bearing_d(j, y).0;
+            let c = self.bearings[j].clearance;
+            (d - c, -d - c)
         };
-        // Drive side: x > 0 (v > half); back side: x < -b (v < -half).
-        if v > half {
+        if upper > 0.0 {
             1
-        } else if v < -half {
+        } else if lower > 0.0 {
             -1
         } else {
             0
