@@ -71,8 +71,8 @@ fn count(model: &Model, method: Method) -> u64 {
 fn advance_to_allocates_nothing() {
     // The counter sees allocations (so a zero below means something).
     let before = allocations();
-    let probe = vec![1u8; 16];
-    assert!(allocations() > before && probe.len() == 16);
+    let probe: Vec<u8> = Vec::with_capacity(16);
+    assert!(allocations() > before && probe.capacity() >= 16);
     let linear = Model::benchmark();
     let backlash = benchmark_with(|v| {
         v["meshes"][0]["backlash"] = 1e-7.into();

@@ -6,6 +6,7 @@ pub mod manifest;
 pub mod modes;
 pub mod montecarlo;
 pub mod plot;
+pub mod simulate;
 pub mod sweep;
 
 use clap::{Parser, Subcommand};
@@ -34,6 +35,8 @@ pub enum Command {
     Sweep(sweep::SweepArgs),
     /// Seeded Monte Carlo propagation of relative parameter scatter.
     Montecarlo(montecarlo::MonteCarloArgs),
+    /// Nonlinear transient simulation (contact loss, impacts, run-ups) to CSV and plots.
+    Simulate(simulate::SimulateArgs),
 }
 
 /// Run the parsed command; the error text is printed by `main`.
@@ -43,6 +46,7 @@ pub fn run(cli: Cli) -> Result<(), String> {
         Command::Modes(a) => modes::run(a),
         Command::Sweep(a) => sweep::run(a),
         Command::Montecarlo(a) => montecarlo::run(a),
+        Command::Simulate(a) => simulate::run(a),
     }
 }
 

@@ -156,3 +156,114 @@ fn bounds(v: &[f64]) -> (f64, f64) {
         (0.0, 1.0)
     }
 }
+
+/// One panel of a stacked time-history plot.
+pub struct Panel<'a> {
+    pub y_label: &'a str,
+    pub y: &'a [f64],
+}
+
+/// Panels sharing one x axis, stacked vertically (transient time histories).
+pub fn stacked_plot(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    x: &[f64],
+    panels: &[Panel],
+) -> Result<(), String> {
+    register_font();
+    super::prepare_output(path)?;
+    let height = 80 + 260 * panels.len() as u32;
+    let root = BitMapBackend::new(path, (1100, height)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(path, e))?;
+    let root = root
+        .titled(title, ("sans-serif", 24))
+        .map_err(|e| err(path, e))?;
+    let areas = root.split_evenly((panels.len().max(1), 1));
+    let (x0, x1) = bounds(x);
+    for (area, p) in areas.iter().zip(panels) {
+        let (y0, y1) = bounds(p.y);
+        let pad = 0.05 * (y1 - y0).max(1e-30);
+        let mut chart = ChartBuilder::on(area)
+            .margin(10)
+            .x_label_area_size(40)
+            .y_label_area_size(90)
+            .build_cartesian_2d(x0..x1, (y0 - pad)..(y1 + pad))
+            .map_err(|e| err(path, e))?;
+        chart
+            .configure_mesh()
+            .x_desc(x_label)
+            .y_desc(p.y_label)
+            .y_label_formatter(&|v| format!("{v:.3e}"))
+            .label_style(("sans-serif", 14))
+            .draw()
+            .map_err(|e| err(path, e))?;
+        chart
+            .draw_series(LineSeries::new(
+                x.iter().copied().zip(p.y.iter().copied()),
+                BLUE.stroke_width(1),
+            ))
+            .map_err(|e| err(path, e))?;
+    }
+    root.present().map_err(|e| err(path, e))
+}
+
+/// A colour map `z[i][j]` over `x[i]` (columns) and `y[j]` (rows): order maps and
+/// spectrograms. Values are clipped to `[z_max - range, z_max]`.
+pub struct HeatMap<'a> {
+    pub title: &'a str,
+    pub x_label: &'a str,
+    pub y_label: &'a str,
+    pub x: &'a [f64],
+    pub y: &'a [f64],
+    pub z: &'a [Vec<f64>],
+    pub range: f64,
+}
+
+pub fn heat_map(path: &Path, h: &HeatMap) -> Result<(), String> {
+    register_font();
+    super::prepare_output(path)?;
+    let root = BitMapBackend::new(path, (1100, 700)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(path, e))?;
+    let (x0, x1) = bounds(h.x);
+    let (y0, y1) = bounds(h.y);
+    let mut chart = ChartBuilder::on(&root)
+        .caption(h.title, ("sans-serif", 24))
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(80)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(|e| err(path, e))?;
+    chart
+        .configure_mesh()
+        .x_desc(h.x_label)
+        .y_desc(h.y_label)
+        .label_style(("sans-serif", 15))
+        .disable_mesh()
+        .draw()
+        .map_err(|e| err(path, e))?;
+    let z_max =
+        h.z.iter()
+            .flatten()
+            .copied()
+            .filter(|v| v.is_finite())
+            .fold(f64::NEG_INFINITY, f64::max);
+    let dx = (x1 - x0) / h.x.len().max(1) as f64;
+    let dy = (y1 - y0) / h.y.len().max(1) as f64;
+    let cells = h.x.iter().enumerate().flat_map(|(i, &xi)| {
+        h.y.iter().enumerate().map(move |(j, &yj)| {
+            let v = h.z[i][j];
+            let s = ((v - (z_max - h.range)) / h.range).clamp(0.0, 1.0);
+            let color = HSLColor(0.7 * (1.0 - s), 0.9, 0.15 + 0.5 * s);
+            Rectangle::new(
+                [
+                    (xi - 0.55 * dx, yj - 0.55 * dy),
+                    (xi + 0.55 * dx, yj + 0.55 * dy),
+                ],
+                color.filled(),
+            )
+        })
+    });
+    chart.draw_series(cells).map_err(|e| err(path, e))?;
+    root.present().map_err(|e| err(path, e))
+}

@@ -632,6 +632,9 @@ impl Simulator {
             return;
         }
         for i in 0..self.sys.mode.len() {
+            if !self.sys.has_boundaries(i) {
+                continue;
+            }
             let m = self.sys.classify(i, self.t, &self.y);
             if m != self.sys.mode[i] {
                 self.sys.mode[i] = m;
@@ -908,7 +911,7 @@ impl Simulator {
             };
         }
         let m = index - 3 * n;
-        if m < 5 * self.sys.meshes.len() && m % 5 == 0 && order == 1 {
+        if m < 5 * self.sys.meshes.len() && m.is_multiple_of(5) && order == 1 {
             return Some(self.sys.mesh_state(m / 5, self.t, &self.y).delta_d);
         }
         None

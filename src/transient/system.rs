@@ -530,6 +530,11 @@ impl System {
         }
     }
 
+    /// Whether element `mode_index` has contact boundaries (backlash or clearance) at all.
+    pub fn has_boundaries(&self, mode_index: usize) -> bool {
+        self.roots.iter().any(|r| r.mode_index == mode_index)
+    }
+
     pub fn classify_all(&mut self, t: f64, y: &[f64]) {
         for i in 0..self.mode.len() {
             self.mode[i] = self.classify(i, t, y);

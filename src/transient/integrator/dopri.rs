@@ -1,5 +1,7 @@
 //! Dormand-Prince 5(4) with the FSAL property and Hairer's 4th-order continuous extension
 //! (Hairer, Norsett, Wanner: Solving ODEs I, section II.5/II.6; `dopri5.f`).
+// Index loops over parallel buffers are the clearest form of these kernels.
+#![allow(clippy::needless_range_loop)]
 
 use super::super::system::System;
 

@@ -5,6 +5,8 @@
 //! error estimate, filtered through the Newton matrix so that stiff components do not
 //! inflate it. Jacobian by forward differences, LU with partial pivoting, all in preallocated
 //! buffers. Dense output: cubic Hermite on the step.
+// Index loops over parallel buffers are the clearest form of these kernels.
+#![allow(clippy::needless_range_loop)]
 
 use super::super::system::System;
 

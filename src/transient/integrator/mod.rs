@@ -8,6 +8,8 @@ pub mod implicit;
 use super::system::System;
 use super::Method;
 
+// One stepper per simulator: the size difference costs nothing worth a Box.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
 pub enum Stepper {
     Dopri(dopri::Dopri5),

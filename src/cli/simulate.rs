@@ -1,0 +1,529 @@
+//! `gearbox-nvh simulate [MODEL.json] --speed 3000 --t-end 0.5 --dt-out 1e-5 --out run.csv`
+//! with `--ramp FROM:TO:SECONDS` for run-ups, `--drive-torque/--load-torque` for torque-driven
+//! models, solver choices, and `--plot PNG` (time history; for ramps also an order map).
+
+use super::manifest::{write_manifest, RunRecord};
+use super::plot::{heat_map, stacked_plot, HeatMap, Panel};
+use super::{load_model, prepare_output, LoadedModel};
+use clap::{Args, ValueEnum};
+use gearbox_nvh::model::format::Drive;
+use gearbox_nvh::transient::{Input, Method, SimError, Simulator, SolverOptions, ValueKind};
+use serde_json::json;
+use std::f64::consts::PI;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum MethodArg {
+    /// Dormand-Prince 5(4), adaptive, dense output.
+    Explicit,
+    /// TR-BDF2, L-stable, for stiff models.
+    Implicit,
+}
+
+#[derive(Args)]
+pub struct SimulateArgs {
+    /// Model file (default: the built-in benchmark).
+    pub model: Option<PathBuf>,
+    /// Pinion speed, rpm (speed-driven: the constant input; torque-driven: the initial speed).
+    #[arg(long)]
+    pub speed: Option<f64>,
+    /// Run-up or run-down `FROM:TO:SECONDS` (rpm, rpm, s), linear in time, then constant.
+    #[arg(long, value_name = "FROM:TO:SECONDS")]
+    pub ramp: Option<String>,
+    /// End time, s.
+    #[arg(long, default_value_t = 0.5)]
+    pub t_end: f64,
+    /// Output interval, s.
+    #[arg(long, default_value_t = 1e-5)]
+    pub dt_out: f64,
+    /// Static mesh force F0, N.
+    #[arg(long)]
+    pub mesh_load: Option<f64>,
+    /// Driving torque on the pinion, N m (torque-driven models).
+    #[arg(long)]
+    pub drive_torque: Option<f64>,
+    /// Load torque on the gear, N m (torque-driven models).
+    #[arg(long)]
+    pub load_torque: Option<f64>,
+    /// Integration method (default: the model file's `solver.method`).
+    #[arg(long, value_enum)]
+    pub method: Option<MethodArg>,
+    #[arg(long)]
+    pub rtol: Option<f64>,
+    #[arg(long)]
+    pub atol: Option<f64>,
+    /// Largest internal step, s.
+    #[arg(long)]
+    pub max_step: Option<f64>,
+    /// CSV: `time` and every output variable (with a manifest beside it).
+    #[arg(long, value_name = "CSV")]
+    pub out: Option<PathBuf>,
+    /// Time-history PNG; for ramps also `<name>_ordermap.png`.
+    #[arg(long, value_name = "PNG")]
+    pub plot: Option<PathBuf>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Ramp {
+    pub from: f64,
+    pub to: f64,
+    pub seconds: f64,
+}
+
+/// Parse `FROM:TO:SECONDS`.
+pub fn parse_ramp(s: &str) -> Result<Ramp, String> {
+    let parts: Vec<&str> = s.split(':').collect();
+    let bad = || format!("--ramp {s}: expected FROM:TO:SECONDS, e.g. 1000:6000:2.0");
+    if parts.len() != 3 {
+        return Err(bad());
+    }
+    let num = |p: &str| p.trim().parse::<f64>().map_err(|_| bad());
+    let r = Ramp {
+        from: num(parts[0])?,
+        to: num(parts[1])?,
+        seconds: num(parts[2])?,
+    };
+    if ![r.from, r.to, r.seconds].iter().all(|v| v.is_finite()) || r.seconds <= 0.0 {
+        return Err(format!(
+            "--ramp {s}: speeds must be finite and the duration > 0"
+        ));
+    }
+    Ok(r)
+}
+
+fn check(a: &SimulateArgs) -> Result<Option<Ramp>, String> {
+    if !(a.t_end.is_finite() && a.t_end > 0.0) {
+        return Err(format!("--t-end {}: must be a positive time in s", a.t_end));
+    }
+    if !(a.dt_out.is_finite() && a.dt_out > 0.0) {
+        return Err(format!(
+            "--dt-out {}: must be a positive time in s",
+            a.dt_out
+        ));
+    }
+    if a.t_end / a.dt_out > 2e7 {
+        return Err(format!(
+            "--t-end {} / --dt-out {} gives more than 2e7 output rows",
+            a.t_end, a.dt_out
+        ));
+    }
+    let ramp = a.ramp.as_deref().map(parse_ramp).transpose()?;
+    if ramp.is_some() && a.speed.is_some() {
+        return Err("--speed and --ramp exclude each other".into());
+    }
+    Ok(ramp)
+}
+
+/// The model with the command-line operating point applied (re-validated).
+fn operating_model(
+    a: &SimulateArgs,
+    loaded: &LoadedModel,
+    ramp: Option<Ramp>,
+) -> Result<gearbox_nvh::model::Model, String> {
+    let mut model = loaded.model.clone();
+    let torque = model.spec().operating.drive == Drive::Torque;
+    if !torque && (a.drive_torque.is_some() || a.load_torque.is_some()) {
+        return Err("--drive-torque/--load-torque need a torque-driven model (operating.drive = \"torque\")".into());
+    }
+    if torque && ramp.is_some() {
+        return Err("--ramp prescribes the speed: it needs a speed-driven model (operating.drive = \"speed\")".into());
+    }
+    let speed = a.speed.or(ramp.map(|r| r.from));
+    let settings = [
+        ("op_speed", speed),
+        ("op_mesh_load", a.mesh_load),
+        ("op_drive_torque", a.drive_torque),
+        ("op_load_torque", a.load_torque),
+    ];
+    for (name, value) in settings {
+        if let Some(v) = value {
+            model = model.with_parameter(name, v).map_err(|e| e.to_string())?;
+        }
+    }
+    Ok(model)
+}
+
+fn solver_options(a: &SimulateArgs, model: &gearbox_nvh::model::Model) -> SolverOptions {
+    let mut o = SolverOptions::from_model(model);
+    if let Some(m) = a.method {
+        o.method = match m {
+            MethodArg::Explicit => Method::Explicit,
+            MethodArg::Implicit => Method::Implicit,
+        };
+    }
+    o.rtol = a.rtol.unwrap_or(o.rtol);
+    o.atol = a.atol.unwrap_or(o.atol);
+    o.max_step = a.max_step.unwrap_or(o.max_step);
+    o
+}
+
+/// Columns kept in memory for the summary and the plots.
+struct History {
+    time: Vec<f64>,
+    speed: Vec<f64>,
+    /// Every `<coord>_u`.
+    u: Vec<Vec<f64>>,
+    force: Vec<f64>,
+    pressure: Vec<f64>,
+}
+
+struct Columns {
+    u: Vec<usize>,
+    force: Option<usize>,
+    pressure: Option<usize>,
+}
+
+pub fn run(a: &SimulateArgs) -> Result<(), String> {
+    let ramp = check(a)?;
+    let loaded = load_model(a.model.as_deref())?;
+    let model = operating_model(a, &loaded, ramp)?;
+    let options = solver_options(a, &model);
+    let mut sim = Simulator::new(&model, &options).map_err(|e| e.to_string())?;
+    let specs = Simulator::output_specs(&model);
+    let find = |n: &str| specs.iter().position(|s| s.name == n);
+    let cols = Columns {
+        u: model
+            .spec()
+            .coordinates
+            .iter()
+            .filter_map(|c| find(&format!("{}_u", c.name)))
+            .collect(),
+        force: model
+            .spec()
+            .meshes
+            .first()
+            .and_then(|m| find(&format!("{}_mesh_force", m.name))),
+        pressure: find("ac_p"),
+    };
+    let mut csv = match &a.out {
+        Some(p) => Some(open_csv(p, &specs)?),
+        None => None,
+    };
+    let mut hist = History {
+        time: Vec::new(),
+        speed: Vec::new(),
+        u: vec![Vec::new(); cols.u.len()],
+        force: Vec::new(),
+        pressure: Vec::new(),
+    };
+    if let Some(r) = ramp {
+        sim.set_input_derivative(Input::Speed, 1, (r.to - r.from) / r.seconds);
+    }
+    let started = Instant::now();
+    let rows = (a.t_end / a.dt_out).round().max(1.0) as u64;
+    let mut result: Result<(), SimError> = Ok(());
+    record(&sim, &cols, &mut hist, csv.as_mut(), &specs)?;
+    for k in 1..=rows {
+        let t = (k as f64 * a.dt_out).min(a.t_end);
+        if let Some(r) = ramp {
+            if sim.time() < r.seconds && t >= r.seconds {
+                result = sim.advance_to(r.seconds);
+                if result.is_err() {
+                    break;
+                }
+                sim.set_input(Input::Speed, r.to);
+            }
+        }
+        result = sim.advance_to(t);
+        if result.is_err() {
+            break;
+        }
+        record(&sim, &cols, &mut hist, csv.as_mut(), &specs)?;
+    }
+    let wall = started.elapsed().as_secs_f64();
+    if let Some(w) = csv.as_mut() {
+        w.flush()
+            .map_err(|e| format!("cannot write the CSV: {e}"))?;
+    }
+    let stats = sim.stats();
+    println!(
+        "simulated {:.6} s in {:.3} s wall ({:.1} simulated s per wall s): {} steps, {} rejected, {} contact events",
+        sim.time(),
+        wall,
+        sim.time() / wall.max(1e-9),
+        stats.steps,
+        stats.rejected,
+        stats.events
+    );
+    let amplitudes = if ramp.is_none() && model.spec().operating.drive == Drive::Speed {
+        steady_amplitudes(&model, &hist)
+    } else {
+        Vec::new()
+    };
+    for (name, amp, window) in &amplitudes {
+        println!("steady amplitude at 1x GMF over the last {window:.4} s: {name}_u = {amp:.5e}");
+    }
+    if let Some(i) = find("ac_spl_steady") {
+        println!(
+            "receiver level over whole mesh periods: {:.3} dB",
+            sim.outputs()[i]
+        );
+    }
+    let mut outputs: Vec<PathBuf> = Vec::new();
+    if let Some(p) = &a.out {
+        outputs.push(p.clone());
+    }
+    if let Some(p) = &a.plot {
+        outputs.extend(plots(p, &model, &hist, ramp.is_some(), a.dt_out)?);
+    }
+    let status = match &result {
+        Ok(()) => "ok".to_string(),
+        Err(e) => format!("failed: {e}"),
+    };
+    if let Some(first) = outputs.first() {
+        let rec = RunRecord {
+            command: "simulate",
+            model: &loaded,
+            parameters: json!({
+                "speed_rpm": a.speed, "ramp": ramp.map(|r| json!({"from_rpm": r.from, "to_rpm": r.to, "seconds": r.seconds})),
+                "t_end": a.t_end, "dt_out": a.dt_out, "mesh_load": a.mesh_load,
+                "drive_torque": a.drive_torque, "load_torque": a.load_torque,
+                "method": format!("{:?}", options.method), "rtol": options.rtol, "atol": options.atol,
+                "max_step": options.max_step, "steps": stats.steps, "rejected_steps": stats.rejected,
+                "contact_events": stats.events, "wall_seconds": wall,
+                "steady_amplitudes": amplitudes.iter().map(|(n, a, w)| json!({"coordinate": n, "u_amplitude": a, "window_s": w})).collect::<Vec<_>>(),
+            }),
+            seed: None,
+            status: &status,
+            outputs: outputs.iter().map(|p| p.as_path()).collect(),
+        };
+        write_manifest(first, &rec)?;
+    }
+    result.map_err(|e| e.to_string())
+}
+
+fn open_csv(
+    path: &Path,
+    specs: &[gearbox_nvh::transient::VariableSpec],
+) -> Result<std::io::BufWriter<std::fs::File>, String> {
+    prepare_output(path)?;
+    let f = std::fs::File::create(path)
+        .map_err(|e| format!("cannot write `{}`: {e}", path.display()))?;
+    let mut w = std::io::BufWriter::new(f);
+    let mut header = String::from("time");
+    for s in specs {
+        header.push(',');
+        header.push_str(&s.name);
+    }
+    writeln!(w, "{header}").map_err(|e| format!("cannot write `{}`: {e}", path.display()))?;
+    Ok(w)
+}
+
+fn record(
+    sim: &Simulator,
+    cols: &Columns,
+    hist: &mut History,
+    csv: Option<&mut std::io::BufWriter<std::fs::File>>,
+    specs: &[gearbox_nvh::transient::VariableSpec],
+) -> Result<(), String> {
+    let o = sim.outputs();
+    hist.time.push(sim.time());
+    hist.speed.push(sim.input(Input::Speed));
+    for (h, &i) in hist.u.iter_mut().zip(&cols.u) {
+        h.push(o[i]);
+    }
+    if let Some(i) = cols.force {
+        hist.force.push(o[i]);
+    }
+    if let Some(i) = cols.pressure {
+        hist.pressure.push(o[i]);
+    }
+    if let Some(w) = csv {
+        let mut line = format!("{}", sim.time());
+        for (v, s) in o.iter().zip(specs) {
+            match s.kind {
+                ValueKind::Integer => line.push_str(&format!(",{}", *v as i64)),
+                ValueKind::Real => line.push_str(&format!(",{v:e}")),
+            }
+        }
+        writeln!(w, "{line}").map_err(|e| format!("cannot write the CSV: {e}"))?;
+    }
+    Ok(())
+}
+
+/// Amplitude of each coordinate's displacement at 1x GMF, least-squares fit of
+/// `c + a cos(wt) + b sin(wt)` over the last fifth of the run (at most 0.1 s).
+fn steady_amplitudes(model: &gearbox_nvh::model::Model, h: &History) -> Vec<(String, f64, f64)> {
+    let (Some(mesh), Some(&t_last)) = (model.spec().meshes.first(), h.time.last()) else {
+        return Vec::new();
+    };
+    let omega = 2.0 * PI * f64::from(mesh.pinion.teeth) * model.spec().operating.speed_rpm / 60.0;
+    let window = (0.2 * t_last).min(0.1);
+    let start = h.time.partition_point(|&t| t < t_last - window);
+    if h.time.len() - start < 8 || omega <= 0.0 {
+        return Vec::new();
+    }
+    model
+        .spec()
+        .coordinates
+        .iter()
+        .zip(&h.u)
+        .map(|(c, u)| {
+            (
+                c.name.clone(),
+                fit_amplitude(&h.time[start..], &u[start..], omega),
+                window,
+            )
+        })
+        .collect()
+}
+
+/// `sqrt(a^2 + b^2)` of the least-squares fit `c + a cos(wt) + b sin(wt)`.
+pub fn fit_amplitude(t: &[f64], u: &[f64], omega: f64) -> f64 {
+    let mut ata = nalgebra::Matrix3::<f64>::zeros();
+    let mut atb = nalgebra::Vector3::<f64>::zeros();
+    for (&ti, &ui) in t.iter().zip(u) {
+        let r = nalgebra::Vector3::new(1.0, (omega * ti).cos(), (omega * ti).sin());
+        ata += r * r.transpose();
+        atb += r * ui;
+    }
+    match ata.lu().solve(&atb) {
+        Some(x) => x[1].hypot(x[2]),
+        None => f64::NAN,
+    }
+}
+
+fn plots(
+    path: &Path,
+    model: &gearbox_nvh::model::Model,
+    h: &History,
+    ramp: bool,
+    dt: f64,
+) -> Result<Vec<PathBuf>, String> {
+    let spec = model.spec();
+    let radiating = spec
+        .acoustics
+        .as_ref()
+        .and_then(|a| a.radiators.first())
+        .map(|r| r.coordinate.clone())
+        .unwrap_or_else(|| {
+            spec.coordinates
+                .last()
+                .map(|c| c.name.clone())
+                .unwrap_or_default()
+        });
+    let ci = spec
+        .coordinates
+        .iter()
+        .position(|c| c.name == radiating)
+        .unwrap_or(0);
+    let u_label = format!("{radiating}_u [m]");
+    let mut panels = vec![Panel {
+        y_label: &u_label,
+        y: &h.u[ci],
+    }];
+    if !h.force.is_empty() {
+        panels.push(Panel {
+            y_label: "mesh force [N]",
+            y: &h.force,
+        });
+    }
+    if !h.pressure.is_empty() {
+        panels.push(Panel {
+            y_label: "ac_p [Pa]",
+            y: &h.pressure,
+        });
+    }
+    if ramp {
+        panels.push(Panel {
+            y_label: "op_speed [rpm]",
+            y: &h.speed,
+        });
+    }
+    let title = format!("Transient response ({})", spec.name);
+    stacked_plot(path, &title, "time [s]", &h.time, &panels)?;
+    let mut out = vec![path.to_path_buf()];
+    if ramp {
+        let signal = if h.pressure.is_empty() {
+            &h.u[ci]
+        } else {
+            &h.pressure
+        };
+        let map = order_map_path(path);
+        let teeth = spec.meshes.first().map_or(1, |m| m.pinion.teeth);
+        spectrogram(&map, signal, &h.speed, dt, teeth, !h.pressure.is_empty())?;
+        out.push(map);
+    }
+    Ok(out)
+}
+
+fn order_map_path(path: &Path) -> PathBuf {
+    let stem = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().to_string())
+        .unwrap_or_default();
+    path.with_file_name(format!("{stem}_ordermap.png"))
+}
+
+/// Short-time spectra (Hann, 50 % overlap) against speed: the order map of a run-up.
+fn spectrogram(
+    path: &Path,
+    signal: &[f64],
+    speed: &[f64],
+    dt: f64,
+    teeth: u32,
+    pressure: bool,
+) -> Result<(), String> {
+    let n = 2048.min(signal.len() / 4).max(64);
+    let hop = n / 2;
+    let max_rpm = speed.iter().copied().fold(0.0, f64::max);
+    let nyquist = 0.5 / dt;
+    let f_max = (4.0 * f64::from(teeth) * max_rpm / 60.0).min(nyquist);
+    let df = 1.0 / (n as f64 * dt);
+    let bins = ((f_max / df) as usize).max(2);
+    let window: Vec<f64> = (0..n)
+        .map(|i| 0.5 - 0.5 * (2.0 * PI * i as f64 / n as f64).cos())
+        .collect();
+    let wsum: f64 = window.iter().sum();
+    let (mut x, mut z) = (Vec::new(), Vec::new());
+    let mut start = 0;
+    while start + n <= signal.len() {
+        let seg = &signal[start..start + n];
+        let col: Vec<f64> = (0..bins)
+            .map(|k| {
+                let w = 2.0 * PI * k as f64 / n as f64;
+                let (mut re, mut im) = (0.0, 0.0);
+                for (i, (&s, &wi)) in seg.iter().zip(&window).enumerate() {
+                    let (si, co) = (w * i as f64).sin_cos();
+                    re += s * wi * co;
+                    im -= s * wi * si;
+                }
+                let amp = 2.0 * re.hypot(im) / wsum;
+                if pressure {
+                    20.0 * (amp / (2f64.sqrt() * 20e-6)).max(1e-12).log10()
+                } else {
+                    20.0 * amp.max(1e-30).log10()
+                }
+            })
+            .collect();
+        x.push(speed[start + n / 2]);
+        z.push(col);
+        start += hop;
+    }
+    if x.len() < 2 {
+        return Err(
+            "the run is too short for an order map (need at least 4 windows of output)".into(),
+        );
+    }
+    let y: Vec<f64> = (0..bins).map(|k| k as f64 * df).collect();
+    let unit = if pressure {
+        "level [dB re 20 uPa]"
+    } else {
+        "dB re 1 m"
+    };
+    let title = format!("Order map: spectrum against speed, {unit}, 60 dB range");
+    heat_map(
+        path,
+        &HeatMap {
+            title: &title,
+            x_label: "pinion speed [rpm]",
+            y_label: "frequency [Hz]",
+            x: &x,
+            y: &y,
+            z: &z,
+            range: 60.0,
+        },
+    )
+}
