@@ -20,6 +20,7 @@ pub mod excitation;
 pub mod inputs;
 pub mod integrator;
 pub mod state_io;
+pub mod stepped;
 pub mod system;
 
 use crate::model::format::{Drive, SolverMethod};
