@@ -16,7 +16,7 @@ use std::time::Instant;
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
 pub enum MethodArg {
-    /// Dormand-Prince 5(4), adaptive, dense output.
+    /// DOP853, adaptive, dense output.
     Explicit,
     /// TR-BDF2, L-stable, for stiff models.
     Implicit,

@@ -28,7 +28,7 @@ pub struct ModelFile {
     #[serde(default)]
     pub operating: Operating,
     pub acoustics: Option<Acoustics>,
-    /// Transient solver controls (defaults: explicit Dormand-Prince 5(4), rtol 1e-8).
+    /// Transient solver controls (defaults: explicit DOP853, rtol 1e-8).
     #[serde(default)]
     pub solver: Solver,
 }
@@ -256,7 +256,7 @@ pub enum Drive {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum SolverMethod {
-    /// Adaptive Dormand-Prince 5(4) with dense output.
+    /// Adaptive DOP853 (Dormand-Prince 8(5,3)) with dense output.
     #[default]
     Explicit,
     /// L-stable TR-BDF2 (Newton, finite-difference Jacobian) for stiff models.

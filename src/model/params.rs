@@ -178,7 +178,7 @@ fn solver_parameters(out: &mut Vec<Parameter>) {
     out.push(p(
         "sol_method".into(),
         "1",
-        "transient method: 0 explicit Dormand-Prince 5(4), 1 implicit TR-BDF2".into(),
+        "transient method: 0 explicit DOP853, 1 implicit TR-BDF2".into(),
         Target::SolverMethod,
     ));
     out.push(p(

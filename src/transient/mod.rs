@@ -4,7 +4,7 @@
 //! Architecture: [`system`] holds the equations (right-hand side for a fixed contact mode, root
 //! functions of the contact boundaries, energy), [`excitation`] the periodic mesh functions
 //! behind one interface, [`integrator`] the adaptive steppers with dense output (explicit
-//! Dormand-Prince 5(4), implicit TR-BDF2), [`events`] the root location, [`acoustic`] the
+//! DOP853, implicit TR-BDF2), [`events`] the root location, [`acoustic`] the
 //! delayed receiver pressure and levels, [`state_io`] the serialized state. [`Simulator`] is the
 //! driver: it steps to a stop time, never across a contact change, and keeps every buffer it
 //! needs from `new()` on, so `advance_to` allocates nothing.
@@ -96,7 +96,8 @@ impl std::error::Error for SimError {}
 /// Integration method (model-file `solver.method`, FMU parameter `sol_method`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Method {
-    /// Explicit embedded Runge-Kutta pair: Dormand-Prince 5(4), 4th-order dense output.
+    /// Explicit embedded Runge-Kutta pair: DOP853 (8th order, 5th/3rd-order error estimate,
+    /// 7th-order dense output).
     #[default]
     Explicit,
     /// A-stable (L-stable) implicit TR-BDF2 for stiff models; cubic Hermite dense output.
@@ -764,7 +765,7 @@ impl Simulator {
             .any(|i| (self.roots_prev[i] > 0.0) != (self.roots_new[i] > 0.0));
         self.stats.steps += 1;
         if crossed {
-            self.stepper.prepare_dense(&self.y, h);
+            self.stepper.prepare_dense(&self.sys, t, &self.y, h);
             let (theta, root) = self.earliest_root(t, h);
             self.h_next = proposal;
             return self.take_event(t + theta * h, theta, root);
@@ -846,7 +847,7 @@ impl Simulator {
         if self.sys.meshes.is_empty() {
             return t * 1000.0;
         }
-        self.sys.mesh_state(0, t, y).phi / std::f64::consts::TAU
+        self.sys.phase(0, t, y).0 / std::f64::consts::TAU
     }
 
     fn fill_outputs(&mut self) {

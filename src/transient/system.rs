@@ -294,8 +294,9 @@ impl System {
         (d, dd)
     }
 
+    /// Mesh phase and its rate, rad and rad/s.
     #[inline]
-    fn phase(&self, j: usize, t: f64, y: &[f64]) -> (f64, f64) {
+    pub fn phase(&self, j: usize, t: f64, y: &[f64]) -> (f64, f64) {
         let m = &self.meshes[j];
         match m.phase {
             PhaseSource::Speed => {
@@ -456,16 +457,16 @@ impl System {
             }
         }
         let mut p_struct = 0.0;
-        for i in 0..n {
+        for (i, fi) in f.iter_mut().enumerate() {
             let (kr, cr) = (&self.k_s[i * n..(i + 1) * n], &self.c_s[i * n..(i + 1) * n]);
             let mut kq = 0.0;
             let mut cv = 0.0;
-            for j in 0..n {
-                kq += kr[j] * q[j];
-                cv += cr[j] * v[j];
+            for ((&k, &c), (&qj, &vj)) in kr.iter().zip(cr).zip(q.iter().zip(v)) {
+                kq += k * qj;
+                cv += c * vj;
             }
             p_struct += v[i] * cv;
-            f[i] = self.minv[i] * (f[i] - kq - cv);
+            *fi = self.minv[i] * (*fi - kq - cv);
         }
         if let Some(it) = self.layout.theta {
             dy[it] = self.omega(t);

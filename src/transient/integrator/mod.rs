@@ -2,7 +2,7 @@
 //! event location on the dense output) is shared. Both are FSAL: `f0` holds `f(t, y)` at the
 //! step start.
 
-pub mod dopri;
+pub mod dop853;
 pub mod implicit;
 
 use super::system::System;
@@ -12,7 +12,7 @@ use super::Method;
 #[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
 pub enum Stepper {
-    Dopri(dopri::Dopri5),
+    Dop853(dop853::Dop853),
     TrBdf2(implicit::TrBdf2),
 }
 
@@ -29,7 +29,7 @@ impl Stepper {
     pub fn new(method: Method, sys: &System) -> Stepper {
         let l = &sys.layout;
         match method {
-            Method::Explicit => Stepper::Dopri(dopri::Dopri5::new(l.len)),
+            Method::Explicit => Stepper::Dop853(dop853::Dop853::new(l.len)),
             Method::Implicit => Stepper::TrBdf2(implicit::TrBdf2::new(l.len, l.n_err)),
         }
     }
@@ -37,45 +37,42 @@ impl Stepper {
     /// Order of the error estimate (for step-size control).
     pub fn error_order(&self) -> f64 {
         match self {
-            Stepper::Dopri(_) => 5.0,
+            Stepper::Dop853(_) => 8.0,
             Stepper::TrBdf2(_) => 3.0,
         }
     }
 
     pub fn f0_mut(&mut self) -> &mut [f64] {
         match self {
-            Stepper::Dopri(s) => s.f0_mut(),
+            Stepper::Dop853(s) => s.f0_mut(),
             Stepper::TrBdf2(s) => s.f0_mut(),
         }
     }
 
     pub fn f0(&self) -> &[f64] {
         match self {
-            Stepper::Dopri(s) => s.f0(),
+            Stepper::Dop853(s) => s.f0(),
             Stepper::TrBdf2(s) => s.f0(),
         }
     }
 
     pub fn y_new(&self) -> &[f64] {
         match self {
-            Stepper::Dopri(s) => s.y_new(),
+            Stepper::Dop853(s) => s.y_new(),
             Stepper::TrBdf2(s) => s.y_new(),
         }
     }
 
     pub fn f_new(&self) -> &[f64] {
         match self {
-            Stepper::Dopri(s) => s.f_new(),
+            Stepper::Dop853(s) => s.f_new(),
             Stepper::TrBdf2(s) => s.f_new(),
         }
     }
 
     pub fn attempt(&mut self, sys: &System, t: f64, y: &[f64], h: f64) -> Attempt {
         match self {
-            Stepper::Dopri(s) => {
-                s.attempt(sys, t, y, h);
-                Attempt::Error(error_norm(sys, y, s.y_new(), s.err()))
-            }
+            Stepper::Dop853(s) => Attempt::Error(s.attempt(sys, t, y, h)),
             Stepper::TrBdf2(s) => {
                 if !s.attempt(sys, t, y, h) {
                     return Attempt::NoConvergence;
@@ -86,22 +83,22 @@ impl Stepper {
     }
 
     /// Make the dense output of the attempted step available (before `accept`).
-    pub fn prepare_dense(&mut self, y: &[f64], h: f64) {
-        if let Stepper::Dopri(s) = self {
-            s.prepare_dense(y, h);
+    pub fn prepare_dense(&mut self, sys: &System, t: f64, y: &[f64], h: f64) {
+        if let Stepper::Dop853(s) = self {
+            s.prepare_dense(sys, t, y, h);
         }
     }
 
     pub fn dense(&self, theta: f64, out: &mut [f64]) {
         match self {
-            Stepper::Dopri(s) => s.dense(theta, out),
+            Stepper::Dop853(s) => s.dense(theta, out),
             Stepper::TrBdf2(s) => s.dense(theta, out),
         }
     }
 
     pub fn accept(&mut self) {
         match self {
-            Stepper::Dopri(s) => s.accept(),
+            Stepper::Dop853(s) => s.accept(),
             Stepper::TrBdf2(s) => s.accept(),
         }
     }
@@ -112,12 +109,16 @@ impl Stepper {
 fn error_norm(sys: &System, y: &[f64], ynew: &[f64], err: &[f64]) -> f64 {
     let n = sys.layout.n_err;
     let mut s = 0.0;
+    let mut finite = true;
     for i in 0..n {
         let sc = sys.atol[i] + sys.rtol[i] * y[i].abs().max(ynew[i].abs());
-        s += (err[i] / sc).powi(2);
+        let r = err[i] / sc;
+        s += r * r;
+    }
+    for v in &ynew[n..] {
+        finite &= v.is_finite();
     }
     let v = (s / n.max(1) as f64).sqrt();
-    let finite = ynew.iter().all(|v| v.is_finite());
     if v.is_finite() && finite {
         v
     } else {
@@ -142,7 +143,8 @@ impl Controller {
     /// step passes.
     pub fn propose(&mut self, h: f64, err: f64, order: f64, accepted: bool) -> f64 {
         const SAFE: f64 = 0.9;
-        let beta = if order >= 5.0 { 0.04 } else { 0.0 };
+        // Hairer's stabilisation is tuned for the 5th-order pair; DOP853 and TR-BDF2 run without.
+        let beta = if order == 5.0 { 0.04 } else { 0.0 };
         let expo = 1.0 / order - 0.75 * beta;
         let fac11 = err.max(1e-300).powf(expo);
         if accepted {
