@@ -215,3 +215,27 @@ fn explicit_implicit_and_fine_rk4_agree_with_contact_loss() {
         println!("{method:?}: {:?}, panel {:e}", sim.stats(), panel_u(&sim));
     }
 }
+
+#[test]
+fn ramp_phase_is_the_exact_integral_of_the_speed_input() {
+    let model = Model::benchmark();
+    let mut sim = Simulator::new(
+        &model.with_parameter("op_speed", 1000.0).unwrap(),
+        &SolverOptions::default(),
+    )
+    .unwrap();
+    sim.set_input_derivative(Input::Speed, 1, 2500.0);
+    for k in 1..=3000 {
+        sim.advance_to(k as f64 * 1e-4).unwrap();
+    }
+    // Speed steps to 4000 rpm at 0.3 s, constant after that.
+    sim.set_input(Input::Speed, 4000.0);
+    sim.advance_to(0.5).unwrap();
+    let theta = sim.state()[2 * model.structure().dof()];
+    let exact = (1000.0 * 0.3 + 1250.0 * 0.09 + 4000.0 * 0.2) * PI / 30.0;
+    assert!(
+        (theta - exact).abs() < 1e-12 * exact,
+        "theta {theta} vs {exact}"
+    );
+    assert!((sim.input(Input::Speed) - 4000.0).abs() < 1e-12);
+}

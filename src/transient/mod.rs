@@ -197,6 +197,9 @@ pub struct Simulator {
     stats: Stats,
     last_event: Option<(f64, usize)>,
     stalled: u32,
+    /// theta_p when the speed input was last set: theta_p is pinned to the exact integral of
+    /// the speed polynomial after every step, so rounding does not accumulate in the phase.
+    theta_anchor: f64,
 }
 
 impl Simulator {
@@ -406,6 +409,7 @@ impl Simulator {
             stats: Stats::default(),
             last_event: None,
             stalled: 0,
+            theta_anchor: 0.0,
             sys,
         };
         s.start_from_static_state();
@@ -437,6 +441,7 @@ impl Simulator {
     fn begin(&mut self) {
         let acc = self.sys.layout.acc;
         self.y[acc..].fill(0.0);
+        self.anchor_theta();
         self.sys.classify_all(self.t, &self.y);
         self.e0 = self.sys.energy(self.t, &self.y);
         self.energy_jumps = 0.0;
@@ -445,6 +450,22 @@ impl Simulator {
         let period = self.period(self.t, &self.y);
         self.acoustics.restart(self.t, src, period);
         self.fill_outputs();
+    }
+
+    fn anchor_theta(&mut self) {
+        if let Some(it) = self.sys.layout.theta {
+            self.theta_anchor = self.y[it];
+        }
+    }
+
+    /// theta_p = anchor + exact integral of the speed polynomial since it was set.
+    fn pin_theta(&mut self) {
+        if let Some(it) = self.sys.layout.theta {
+            let s = &self.sys.inputs.speed;
+            let dt = self.t - s.t0;
+            let turns = dt * (s.v + dt * (0.5 * s.d1 + dt * s.d2 / 6.0));
+            self.y[it] = self.theta_anchor + turns * (std::f64::consts::PI / 30.0);
+        }
     }
 
     /// Recompute `f(t, y)` and the root values after a change of inputs or modes.
@@ -621,6 +642,9 @@ impl Simulator {
     /// contact change it causes.
     fn change_input(&mut self, apply: impl FnOnce(&mut inputs::Signal) -> bool, input: Input) {
         let e_before = self.sys.energy(self.t, &self.y);
+        if input == Input::Speed {
+            self.anchor_theta();
+        }
         let changed = match self.signal_mut(input) {
             Some(s) => apply(s),
             None => false,
@@ -774,6 +798,7 @@ impl Simulator {
         self.stepper.accept();
         self.y.copy_from_slice(self.stepper.y_new());
         self.t = t_new;
+        self.pin_theta();
         self.roots_prev.copy_from_slice(&self.roots_new);
         // A step cut short by the stop time says little about the next one.
         self.h_next = if last {
@@ -830,6 +855,7 @@ impl Simulator {
         }
         self.y.copy_from_slice(&self.y_ev);
         self.t = t_ev;
+        self.pin_theta();
         let elem = self.sys.roots[root].mode_index;
         let mode = self.sys.classify(elem, t_ev, &self.y);
         if mode != self.sys.mode[elem] {
@@ -962,6 +988,7 @@ impl Simulator {
             None => w.u64(0),
         }
         w.u64(u64::from(self.stalled));
+        w.f64(self.theta_anchor);
         self.acoustics.write(&mut w);
         w.buf
     }
@@ -1052,6 +1079,7 @@ impl Simulator {
             _ => Some((r.f64()?, r.u64()? as usize)),
         };
         s.stalled = r.u64()? as u32;
+        s.theta_anchor = r.f64()?;
         s.acoustics.read(&mut r)?;
         if !r.finished() {
             return Err("trailing bytes after the state".into());
