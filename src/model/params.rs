@@ -39,6 +39,8 @@ pub enum MeshField {
     TePhase(usize),
     KmRel(usize),
     KmPhase(usize),
+    /// 0 internal stiffness, 1 the streamed input `<mesh>_km_ext`.
+    KmSource,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -223,6 +225,12 @@ fn mesh_parameters(out: &mut Vec<Parameter>, i: usize, m: &Mesh) {
         t(MeshField::KMean),
     ));
     out.push(p(
+        format!("{n}_km_source"),
+        "1",
+        "mesh stiffness source in the transient: 0 internal, 1 the streamed input km_ext".into(),
+        t(MeshField::KmSource),
+    ));
+    out.push(p(
         format!("{n}_c_mesh"),
         "N.s/m",
         "mesh damping c_m".into(),
@@ -364,6 +372,10 @@ fn get_mesh(m: &Mesh, f: MeshField, beta: f64) -> f64 {
         MeshField::TePhase(h) => m.transmission_error.harmonics[h].phase,
         MeshField::KmRel(h) => m.stiffness_variation.harmonics[h].amp,
         MeshField::KmPhase(h) => m.stiffness_variation.harmonics[h].phase,
+        MeshField::KmSource => match m.stiffness_source {
+            StiffnessSource::Internal => 0.0,
+            StiffnessSource::External => 1.0,
+        },
     }
 }
 
@@ -429,5 +441,12 @@ fn set_mesh(m: &mut Mesh, f: MeshField, v: f64) {
         MeshField::TePhase(h) => m.transmission_error.harmonics[h].phase = v,
         MeshField::KmRel(h) => m.stiffness_variation.harmonics[h].amp = v,
         MeshField::KmPhase(h) => m.stiffness_variation.harmonics[h].phase = v,
+        MeshField::KmSource => {
+            m.stiffness_source = if v == 1.0 {
+                StiffnessSource::External
+            } else {
+                StiffnessSource::Internal
+            }
+        }
     }
 }

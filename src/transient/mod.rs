@@ -722,7 +722,9 @@ impl Simulator {
     /// Integrate to `t_end`, locating every contact event on the way. Steps end exactly at
     /// `t_end`. Allocates nothing.
     pub fn advance_to(&mut self, t_end: f64) -> Result<(), SimError> {
-        if !t_end.is_finite() || t_end < self.t {
+        // A stop time behind the current one by rounding (a master's accumulated grid) is a no-op.
+        let slack = 1e-12 * self.t.abs().max(1.0);
+        if !t_end.is_finite() || t_end < self.t - slack {
             return Err(self.error(format!(
                 "cannot advance to t = {t_end} s (current time {} s)",
                 self.t
