@@ -239,3 +239,41 @@ fn ramp_phase_is_the_exact_integral_of_the_speed_input() {
     );
     assert!((sim.input(Input::Speed) - 4000.0).abs() < 1e-12);
 }
+
+#[test]
+fn implicit_method_takes_large_steps_on_a_stiff_model() {
+    // A stiff, heavily damped stub on the panel (eigenvalue about -3e8 1/s): explicit steps are
+    // limited by stability, the L-stable TR-BDF2 steps at the accuracy of the panel response.
+    let model = benchmark_with(|v| {
+        v["coordinates"]
+            .as_array_mut()
+            .unwrap()
+            .push(serde_json::json!({ "name": "hsg_stub", "kind": "translational", "mass": 0.01 }));
+        v["springs"].as_array_mut().unwrap().push(serde_json::json!({ "name": "hsg_kstub", "from": "hsg_panel", "to": "hsg_stub", "stiffness": 1e12 }));
+    });
+    let t_end = 0.005;
+    let run = |method, rtol| {
+        let mut sim = Simulator::new(
+            &model,
+            &SolverOptions {
+                method,
+                rtol,
+                ..SolverOptions::default()
+            },
+        )
+        .unwrap();
+        sim.advance_to(t_end).unwrap();
+        (panel_u(&sim), sim.stats().steps)
+    };
+    let (u_exp, steps_exp) = run(Method::Explicit, 1e-8);
+    let (u_imp, steps_imp) = run(Method::Implicit, 1e-7);
+    println!("explicit {steps_exp} steps, implicit {steps_imp}; u {u_exp:e} {u_imp:e}");
+    assert!(
+        steps_exp > 20 * steps_imp,
+        "explicit {steps_exp} steps, implicit {steps_imp}"
+    );
+    assert!(
+        (u_imp - u_exp).abs() < 1e-4 * 1.4e-7,
+        "panel u: implicit {u_imp:e}, explicit {u_exp:e}"
+    );
+}

@@ -1,9 +1,10 @@
 //! Receiver pressure of the compact baffled radiators, `p_k(t) = s(t - r_k/c) / r_k` with the
 //! source term `s = sum rho*S*a_rad / (2*pi)`, and the levels.
 //!
-//! The source is sampled on a uniform grid (`DT`) by linear interpolation between the
-//! accelerations at internal step ends (exact values from the FSAL stage); a fixed-size ring
-//! buffer holds the last `max r/c` seconds. Levels are computed on the same grid:
+//! The source is sampled on a uniform grid (`DT`): within each internal step the radiators'
+//! velocity is the cubic Hermite interpolant of the exact step-end velocities and accelerations
+//! (the FSAL stage), and the source is its derivative (third-order accurate, matching both
+//! step-end accelerations); a fixed-size ring buffer holds the last `max r/c` seconds. Levels are computed on the same grid:
 //! `ac_spl_fast` is the exponential "fast" weighting (tau = 0.125 s) of p^2; `ac_spl_steady`
 //! the mean of p^2 over the latest completed window of whole mesh periods (at least
 //! `STEADY_WINDOW` long; the window closes when the first mesh's phase passes a multiple of
@@ -43,6 +44,10 @@ pub struct Acoustics {
     /// Source at the last processed time.
     t_last: f64,
     s_last: f64,
+    /// The current segment's start: time, source, source velocity (`sum c * v_rad`).
+    seg_t: f64,
+    seg_s: f64,
+    seg_sv: f64,
     period_last: f64,
     /// Mesh period count at the newest grid sample (window boundaries).
     period_grid: f64,
@@ -89,6 +94,9 @@ impl Acoustics {
             written: 0,
             t_last: 0.0,
             s_last: 0.0,
+            seg_t: 0.0,
+            seg_s: 0.0,
+            seg_sv: 0.0,
             period_last: 0.0,
             period_grid: 0.0,
             fast_factor: 1.0 - (-DT / TAU_FAST).exp(),
@@ -99,13 +107,17 @@ impl Acoustics {
         self.receivers.len()
     }
 
-    /// Restart at time `t` with source value `s` (nothing heard before `t + r/c`).
-    pub fn restart(&mut self, t: f64, s: f64, period: f64) {
+    /// Restart at time `t` with source `s` and source velocity `sv` (nothing is heard before
+    /// `t + r/c`).
+    pub fn restart(&mut self, t: f64, s: f64, sv: f64, period: f64) {
         self.ring.fill(0.0);
         self.t0 = t;
         self.written = 0;
         self.t_last = t;
         self.s_last = s;
+        self.seg_t = t;
+        self.seg_s = s;
+        self.seg_sv = sv;
         self.period_last = period;
         self.period_grid = period;
         for r in &mut self.receivers {
@@ -153,40 +165,44 @@ impl Acoustics {
         self.sample(i) + w * (self.sample(i + 1) - self.sample(i))
     }
 
-    /// Process the stretch from the last time to `t1` where the source is `s1` and the first
-    /// mesh's phase in periods is `period1` (both linear in between).
-    pub fn advance(&mut self, t1: f64, s1: f64, period1: f64) {
+    /// Process the step from the last step end to `t1`, where the source is `s1`, the source
+    /// velocity `sv1` and the first mesh's phase in periods `period1` (linear in between).
+    pub fn advance(&mut self, t1: f64, s1: f64, sv1: f64, period1: f64) {
         if self.receivers.is_empty() {
             return;
         }
-        let (t0, s0, p0) = (self.t_last, self.s_last, self.period_last);
-        let span = t1 - t0;
+        let (t0, s0, sv0, p0) = (self.seg_t, self.seg_s, self.seg_sv, self.period_last);
+        let h = t1 - t0;
         loop {
             let tk = self.t0 + self.written as f64 * DT;
             if tk > t1 {
                 break;
             }
-            let w = if span > 0.0 {
-                ((tk - t0) / span).clamp(0.0, 1.0)
+            let (value, w) = if h > 0.0 {
+                let th = ((tk - t0) / h).clamp(0.0, 1.0);
+                (hermite_rate(th, h, s0, sv0, s1, sv1), th)
             } else {
-                1.0
+                (s1, 1.0)
             };
             let cap = self.ring.len() as u64;
-            self.ring[(self.written % cap) as usize] = s0 + w * (s1 - s0);
+            self.ring[(self.written % cap) as usize] = value;
             self.written += 1;
             self.t_last = tk;
-            self.s_last = s0 + w * (s1 - s0);
-            let period = p0 + w * (period1 - p0);
-            self.levels(tk, period);
+            self.s_last = value;
+            self.levels(tk, p0 + w * (period1 - p0));
         }
         self.t_last = t1;
         self.s_last = s1;
+        self.seg_t = t1;
+        self.seg_s = s1;
+        self.seg_sv = sv1;
         self.period_last = period1;
     }
 
     /// The source jumps at the current time (an impact changes the acceleration).
     pub fn jump(&mut self, s: f64) {
         self.s_last = s;
+        self.seg_s = s;
     }
 
     fn levels(&mut self, tk: f64, period: f64) {
@@ -228,6 +244,9 @@ impl Acoustics {
         w.u64(self.written);
         w.f64(self.t_last);
         w.f64(self.s_last);
+        w.f64(self.seg_t);
+        w.f64(self.seg_s);
+        w.f64(self.seg_sv);
         w.f64(self.period_last);
         w.f64(self.period_grid);
         for r in &self.receivers {
@@ -244,6 +263,9 @@ impl Acoustics {
         self.written = rd.u64()?;
         self.t_last = rd.f64()?;
         self.s_last = rd.f64()?;
+        self.seg_t = rd.f64()?;
+        self.seg_s = rd.f64()?;
+        self.seg_sv = rd.f64()?;
         self.period_last = rd.f64()?;
         self.period_grid = rd.f64()?;
         for r in &mut self.receivers {
@@ -256,6 +278,33 @@ impl Acoustics {
     }
 }
 
+/// Time derivative at fraction `th` of the cubic Hermite interpolant of a quantity with values
+/// `v0`, `v1` and rates `r0`, `r1` at the ends of a step of length `h`.
+#[inline]
+fn hermite_rate(th: f64, h: f64, r0: f64, v0: f64, r1: f64, v1: f64) -> f64 {
+    (6.0 * th * th - 6.0 * th) * (v0 - v1) / h
+        + (3.0 * th * th - 4.0 * th + 1.0) * r0
+        + (3.0 * th * th - 2.0 * th) * r1
+}
+
 fn level(p2: f64) -> f64 {
     10.0 * (p2.max(FLOOR_P2) / (P_REF * P_REF)).log10()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::hermite_rate;
+
+    #[test]
+    fn hermite_rate_is_exact_for_cubics() {
+        // v = t^3 - 2t on [0.5, 0.9]: rate 3t^2 - 2.
+        let (a, b) = (0.5, 0.9);
+        let v = |t: f64| t * t * t - 2.0 * t;
+        let r = |t: f64| 3.0 * t * t - 2.0;
+        for th in [0.0, 0.3, 0.77, 1.0] {
+            let t = a + th * (b - a);
+            let got = hermite_rate(th, b - a, r(a), v(a), r(b), v(b));
+            assert!((got - r(t)).abs() < 1e-13, "{got} vs {}", r(t));
+        }
+    }
 }

@@ -446,9 +446,11 @@ impl Simulator {
         self.e0 = self.sys.energy(self.t, &self.y);
         self.energy_jumps = 0.0;
         self.refresh();
-        let src = self.acoustics.source(&self.stepper.f0()[self.sys.n()..]);
+        let n = self.sys.n();
+        let src = self.acoustics.source(&self.stepper.f0()[n..]);
+        let sv = self.acoustics.source(&self.y[n..2 * n]);
         let period = self.period(self.t, &self.y);
-        self.acoustics.restart(self.t, src, period);
+        self.acoustics.restart(self.t, src, sv, period);
         self.fill_outputs();
     }
 
@@ -808,9 +810,11 @@ impl Simulator {
         } else {
             proposal
         };
-        let src = self.acoustics.source(&self.stepper.f0()[self.sys.n()..]);
+        let n = self.sys.n();
+        let src = self.acoustics.source(&self.stepper.f0()[n..]);
+        let sv = self.acoustics.source(&self.y[n..2 * n]);
         let period = self.period(self.t, &self.y);
-        self.acoustics.advance(self.t, src, period);
+        self.acoustics.advance(self.t, src, sv, period);
         Ok(())
     }
 
@@ -845,8 +849,9 @@ impl Simulator {
         // The acoustic source up to the event uses the old mode (left limit).
         self.sys.rhs(t_ev, &self.y_ev, &mut self.f_ev);
         let src_left = self.acoustics.source(&self.f_ev[n..]);
+        let sv = self.acoustics.source(&self.y_ev[n..2 * n]);
         let period = self.period(t_ev, &self.y_ev);
-        self.acoustics.advance(t_ev, src_left, period);
+        self.acoustics.advance(t_ev, src_left, sv, period);
         if t_ev - self.t <= 1e-15 * self.t.abs().max(1.0) {
             self.stalled += 1;
             if self.stalled > MAX_STALLED_EVENTS {
