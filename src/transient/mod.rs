@@ -755,7 +755,8 @@ impl Simulator {
         let t = self.t;
         let remaining = t_end - t;
         let mut h = self.h_next.min(self.options.max_step);
-        let last = h >= remaining;
+        // Stretch by up to 0.1 % rather than leave a sliver of a step before the stop time.
+        let last = h >= remaining * (1.0 - 1e-3);
         if last {
             h = remaining;
         }
