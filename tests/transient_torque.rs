@@ -102,3 +102,35 @@ fn torque_reversal_crosses_the_backlash_to_the_back_flank() {
         "pinion speed {w} rad/s"
     );
 }
+
+#[test]
+fn shipped_rattle_model_rattles() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/models/torsional_rattle.json");
+    let model = Model::load(std::path::Path::new(path)).unwrap_or_else(|e| panic!("{e}"));
+    let mut sim = Simulator::new(&model, &SolverOptions::from_model(&model)).unwrap();
+    let ie = output_index(&model, "gr_contact_events");
+    let ir = output_index(&model, "sol_energy_residual");
+    sim.advance_to(0.05).unwrap();
+    let start = sim.outputs()[ie];
+    // Past the start transient it keeps rattling.
+    sim.advance_to(0.1).unwrap();
+    let impacts = sim.outputs()[ie] - start;
+    assert!(
+        impacts >= 50.0,
+        "contact changes from 0.05 to 0.1 s: {impacts}"
+    );
+    let e = sim.outputs()[output_index(&model, "sol_energy")];
+    assert!(sim.outputs()[ir].abs() < 1e-9 * e);
+}
+
+#[test]
+fn solver_statistics_are_pinned() {
+    // Step-control regressions show here: the torque reversal case at default options.
+    let model = torsional();
+    let mut sim = Simulator::new(&model, &SolverOptions::default()).unwrap();
+    sim.advance_to(0.02).unwrap();
+    let s = sim.stats();
+    println!("{s:?}");
+    assert!((1500..=3000).contains(&s.steps), "{s:?}");
+    assert!(s.rejected <= s.steps / 5, "{s:?}");
+}
