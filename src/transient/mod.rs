@@ -472,6 +472,7 @@ impl Simulator {
 
     /// Recompute `f(t, y)` and the root values after a change of inputs or modes.
     fn refresh(&mut self) {
+        self.stepper.invalidate();
         self.sys.rhs(self.t, &self.y, self.stepper.f0_mut());
         self.sys.eval_roots(self.t, &self.y, &mut self.roots_prev);
         self.f0_valid = true;

@@ -3,8 +3,9 @@
 //! `gamma = 2 - sqrt(2)`. L-stable, stiffly accurate, second order, one Newton matrix
 //! `I - d*h*J` (d = gamma/2) for both stages. The embedded third-order solution gives the
 //! error estimate, filtered through the Newton matrix so that stiff components do not
-//! inflate it. Jacobian by forward differences, LU with partial pivoting, all in preallocated
-//! buffers. Dense output: cubic Hermite on the step.
+//! inflate it. Jacobian by forward differences, kept across steps while Newton converges in a
+//! few iterations (refreshed after contact changes and input changes); LU with partial
+//! pivoting, all in preallocated buffers. Dense output: cubic Hermite on the step.
 // Index loops over parallel buffers are the clearest form of these kernels.
 #![allow(clippy::needless_range_loop)]
 
@@ -21,6 +22,8 @@ const E3: f64 = D / 3.0 - D;
 const MAX_NEWTON: usize = 10;
 /// Newton stops when the update is this small in the error norm.
 const NEWTON_TOL: f64 = 1e-3;
+/// More iterations than this and the Jacobian is refreshed at the next step.
+const SLOW_NEWTON: usize = 4;
 
 #[derive(Debug, Clone)]
 pub struct TrBdf2 {
@@ -41,6 +44,9 @@ pub struct TrBdf2 {
     lu: Vec<f64>,
     piv: Vec<usize>,
     h: f64,
+    /// The Jacobian is current, and the step size its LU was formed with.
+    jac_valid: bool,
+    lu_h: f64,
     pub newton_failures: u64,
 }
 
@@ -64,6 +70,8 @@ impl TrBdf2 {
             lu: vec![0.0; n_dyn * n_dyn],
             piv: vec![0; n_dyn],
             h: 0.0,
+            jac_valid: false,
+            lu_h: f64::NAN,
             newton_failures: 0,
         }
     }
@@ -116,9 +124,9 @@ impl TrBdf2 {
     }
 
     /// Solve the stage equation `z = base + D*h*f(tz, z)` by simplified Newton, `z` holding the
-    /// predictor on entry; `base` is in `self.tmp`. Leaves `f(tz, z)` in `fz`. False when Newton
-    /// does not converge.
-    fn newton(sys: &System, parts: NewtonParts<'_>, tz: f64, h: f64) -> bool {
+    /// predictor on entry; `base` is in `self.tmp`. Leaves `f(tz, z)` in `fz`. Returns the number
+    /// of iterations, `None` when Newton does not converge.
+    fn newton(sys: &System, parts: NewtonParts<'_>, tz: f64, h: f64) -> Option<usize> {
         let NewtonParts {
             z,
             fz,
@@ -129,7 +137,7 @@ impl TrBdf2 {
             n_dyn,
         } = parts;
         let mut last = f64::INFINITY;
-        for _ in 0..MAX_NEWTON {
+        for it in 1..=MAX_NEWTON {
             sys.rhs(tz, z, fz);
             for i in 0..n_dyn {
                 res[i] = base[i] + D * h * fz[i] - z[i];
@@ -143,7 +151,7 @@ impl TrBdf2 {
             }
             let norm = (norm / n_dyn.max(1) as f64).sqrt();
             if !norm.is_finite() || norm > 2.0 * last && last < f64::INFINITY {
-                return false;
+                return None;
             }
             last = norm;
             if norm <= NEWTON_TOL {
@@ -151,27 +159,62 @@ impl TrBdf2 {
                 for i in n_dyn..z.len() {
                     z[i] = base[i] + D * h * fz[i];
                 }
-                return true;
+                return Some(it);
             }
         }
-        false
+        None
     }
 
-    /// One attempted step; `f0` must hold `f(t, y)`. Returns false when Newton failed (the
-    /// caller shrinks the step).
+    /// Forget the Jacobian (the contact mode or an input changed).
+    pub fn invalidate(&mut self) {
+        self.jac_valid = false;
+    }
+
+    /// One attempted step; `f0` must hold `f(t, y)`. The Jacobian is kept across steps while
+    /// Newton converges quickly; a failure with a kept Jacobian retries with a fresh one.
+    /// Returns false when Newton failed (the caller shrinks the step).
     pub fn attempt(&mut self, sys: &System, t: f64, y: &[f64], h: f64) -> bool {
         self.h = h;
         self.y0.copy_from_slice(y);
-        self.jacobian(sys, t, y);
-        if !self.factor(h) {
-            return false;
+        for retry in 0..2 {
+            let fresh = !self.jac_valid || retry == 1;
+            if fresh {
+                self.jacobian(sys, t, y);
+                self.jac_valid = true;
+                self.lu_h = f64::NAN;
+            }
+            if self.lu_h != h {
+                if !self.factor(h) {
+                    self.jac_valid = false;
+                    return false;
+                }
+                self.lu_h = h;
+            }
+            match self.stages(sys, t, y, h) {
+                Some(iterations) => {
+                    if iterations > SLOW_NEWTON {
+                        self.jac_valid = false;
+                    }
+                    return true;
+                }
+                None if fresh => break,
+                None => {}
+            }
         }
+        self.newton_failures += 1;
+        self.jac_valid = false;
+        false
+    }
+
+    /// Both stages and the error estimate with the current Newton matrix; the largest number of
+    /// Newton iterations, `None` if a stage did not converge.
+    fn stages(&mut self, sys: &System, t: f64, y: &[f64], h: f64) -> Option<usize> {
         let len = self.len;
         for i in 0..len {
             self.tmp[i] = y[i] + D * h * self.f0[i];
             self.z2[i] = y[i] + GAMMA * h * self.f0[i];
         }
-        let ok = Self::newton(
+        let it2 = Self::newton(
             sys,
             NewtonParts {
                 z: &mut self.z2,
@@ -184,16 +227,12 @@ impl TrBdf2 {
             },
             t + GAMMA * h,
             h,
-        );
-        if !ok {
-            self.newton_failures += 1;
-            return false;
-        }
+        )?;
         for i in 0..len {
             self.tmp[i] = y[i] + W * h * (self.f0[i] + self.f2[i]);
             self.z3[i] = self.tmp[i] + D * h * self.f2[i];
         }
-        let ok = Self::newton(
+        let it3 = Self::newton(
             sys,
             NewtonParts {
                 z: &mut self.z3,
@@ -206,16 +245,12 @@ impl TrBdf2 {
             },
             t + h,
             h,
-        );
-        if !ok {
-            self.newton_failures += 1;
-            return false;
-        }
+        )?;
         for i in 0..len {
             self.err[i] = h * (E1 * self.f0[i] + E2 * self.f2[i] + E3 * self.f3[i]);
         }
         lu_solve(&self.lu, self.n_dyn, &self.piv, &mut self.err[..self.n_dyn]);
-        true
+        Some(it2.max(it3))
     }
 
     /// State at fraction `theta` of the attempted step (cubic Hermite).

@@ -96,6 +96,13 @@ impl Stepper {
         }
     }
 
+    /// The right-hand side changed discontinuously (contact mode, inputs).
+    pub fn invalidate(&mut self) {
+        if let Stepper::TrBdf2(s) = self {
+            s.invalidate();
+        }
+    }
+
     pub fn accept(&mut self) {
         match self {
             Stepper::Dop853(s) => s.accept(),
