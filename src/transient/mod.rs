@@ -660,6 +660,14 @@ impl Simulator {
             self.f0_valid = false;
             return;
         }
+        self.reclassify();
+        self.energy_jumps += self.sys.energy(self.t, &self.y) - e_before;
+        self.refresh();
+        self.fill_outputs();
+    }
+
+    /// Contact modes and clip states from the current state; counts contact changes.
+    fn reclassify(&mut self) {
         for i in 0..self.sys.mode.len() {
             if !self.sys.has_boundaries(i) {
                 continue;
@@ -670,9 +678,9 @@ impl Simulator {
                 self.count_event(i);
             }
         }
-        self.energy_jumps += self.sys.energy(self.t, &self.y) - e_before;
-        self.refresh();
-        self.fill_outputs();
+        for j in 0..self.sys.meshes.len() {
+            self.sys.clipped[j] = self.sys.classify_clip(j, self.t, &self.y);
+        }
     }
 
     fn count_event(&mut self, i: usize) {
@@ -796,9 +804,9 @@ impl Simulator {
         self.stats.steps += 1;
         if crossed {
             self.stepper.prepare_dense(&self.sys, t, &self.y, h);
-            let (theta, root) = self.earliest_root(t, h);
+            let theta = self.earliest_root(t, h);
             self.h_next = proposal;
-            return self.take_event(t + theta * h, theta, root);
+            return self.take_event(t + theta * h, theta);
         }
         self.stalled = 0;
         self.stepper.accept();
@@ -820,10 +828,10 @@ impl Simulator {
         Ok(())
     }
 
-    /// The first root on the dense output of the attempted step: (fraction, root index).
-    fn earliest_root(&mut self, t: f64, h: f64) -> (f64, usize) {
+    /// Fraction of the attempted step at which the first root lies (on the dense output).
+    fn earliest_root(&mut self, t: f64, h: f64) -> f64 {
         let tol = (4.0 * f64::EPSILON * t.abs().max(h) / h).max(1e-13);
-        let mut best = (f64::INFINITY, 0);
+        let mut best = f64::INFINITY;
         for i in 0..self.roots_new.len() {
             let (a, b) = (self.roots_prev[i], self.roots_new[i]);
             if (a > 0.0) == (b > 0.0) {
@@ -836,16 +844,14 @@ impl Simulator {
                 sys.root_value(r, t + th * h, y)
             };
             let th = events::illinois(f, 0.0, a, 1.0, b, tol);
-            if th < best.0 {
-                best = (th, i);
-            }
+            best = best.min(th);
         }
         best
     }
 
     /// Cut the step at the located root: state from the dense output, switch the element's
     /// mode, restart the stepper.
-    fn take_event(&mut self, t_ev: f64, theta: f64, root: usize) -> Result<(), SimError> {
+    fn take_event(&mut self, t_ev: f64, theta: f64) -> Result<(), SimError> {
         self.stepper.dense(theta, &mut self.y_ev);
         let n = self.sys.n();
         // The acoustic source up to the event uses the old mode (left limit).
@@ -865,12 +871,9 @@ impl Simulator {
         self.y.copy_from_slice(&self.y_ev);
         self.t = t_ev;
         self.pin_theta();
-        let elem = self.sys.roots[root].mode_index;
-        let mode = self.sys.classify(elem, t_ev, &self.y);
-        if mode != self.sys.mode[elem] {
-            self.sys.mode[elem] = mode;
-            self.count_event(elem);
-        }
+        // Every element is re-classified: roots that coincide (a flank and the clip of an
+        // undamped mesh) switch together.
+        self.reclassify();
         self.refresh();
         let src = self.acoustics.source(&self.stepper.f0()[n..]);
         self.acoustics.jump(src);
@@ -972,6 +975,8 @@ impl Simulator {
         w.f64s(self.stepper.f0());
         w.u64(u64::from(self.f0_valid));
         w.i8s(&self.sys.mode);
+        let clipped: Vec<i8> = self.sys.clipped.iter().map(|&c| i8::from(c)).collect();
+        w.i8s(&clipped);
         w.f64s(&self.roots_prev);
         let inp = &self.sys.inputs;
         let signals = [inp.speed, inp.mesh_load, inp.drive_torque, inp.load_torque];
@@ -1049,6 +1054,11 @@ impl Simulator {
         r.f64s_into(s.stepper.f0_mut(), "derivative")?;
         s.f0_valid = r.u64()? == 1;
         r.i8s_into(&mut s.sys.mode, "contact modes")?;
+        let mut clipped = vec![0i8; s.sys.clipped.len()];
+        r.i8s_into(&mut clipped, "clip states")?;
+        for (c, &v) in s.sys.clipped.iter_mut().zip(&clipped) {
+            *c = v != 0;
+        }
         r.f64s_into(&mut s.roots_prev, "root values")?;
         let mut sig = [0.0; 4];
         let inp = &mut s.sys.inputs;

@@ -97,17 +97,21 @@ pub struct MeshState {
     /// de/dt (internal TE and streamed TE)
     pub e_rate: f64,
     pub fm: f64,
+    /// The force law before the no-pull clip.
+    pub raw: f64,
     pub fdamp: f64,
     /// Static load plus equivalent harmonic force, N.
     pub fext: f64,
     pub contact: i8,
 }
 
-/// What a root function watches: element `mode_index`, upper or lower boundary.
+/// What a root function watches: element `mode_index`, upper or lower boundary, or (`push`)
+/// the sign of a mesh's unclipped contact force (the no-pull clip switches there).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RootFn {
     pub mode_index: usize,
     pub upper: bool,
+    pub push: bool,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -126,6 +130,8 @@ pub struct System {
     pub inputs: Inputs,
     /// Contact mode per mesh, then per bearing: 1, 0, -1.
     pub mode: Vec<i8>,
+    /// Per mesh: in contact but the damping would pull, so the force is clipped to zero.
+    pub clipped: Vec<bool>,
     pub roots: Vec<RootFn>,
     /// Per state component: absolute and relative tolerance weights.
     pub atol: Vec<f64>,
@@ -199,27 +205,25 @@ impl System {
         let mut roots = Vec::new();
         for (j, m) in meshes.iter().enumerate() {
             if m.backlash > 0.0 {
-                roots.push(RootFn {
-                    mode_index: j,
-                    upper: true,
-                });
-                roots.push(RootFn {
-                    mode_index: j,
-                    upper: false,
-                });
+                for (upper, push) in [(true, false), (false, false), (true, true)] {
+                    roots.push(RootFn {
+                        mode_index: j,
+                        upper,
+                        push,
+                    });
+                }
             }
         }
         for (j, b) in bearings.iter().enumerate() {
             if b.clearance > 0.0 {
                 let mode_index = meshes.len() + j;
-                roots.push(RootFn {
-                    mode_index,
-                    upper: true,
-                });
-                roots.push(RootFn {
-                    mode_index,
-                    upper: false,
-                });
+                for upper in [true, false] {
+                    roots.push(RootFn {
+                        mode_index,
+                        upper,
+                        push: false,
+                    });
+                }
             }
         }
         let (atol_v, rtol_v) = tolerances(model, &layout, rtol, atol);
@@ -254,6 +258,7 @@ impl System {
                 load_torque: Signal::constant(op.load_torque, 0.0),
             },
             mode: vec![0; nm + bearings.len()],
+            clipped: vec![false; nm],
             meshes,
             bearings,
             torque,
@@ -315,9 +320,9 @@ impl System {
         d - self.meshes[j].exc.eval(phi).e - self.inputs.te_ext[j].value(t)
     }
 
-    /// Mesh state in mode `mode`.
+    /// Mesh state in contact mode `mode`, with the no-pull clip active or not.
     #[inline]
-    pub fn mesh_state_in(&self, j: usize, t: f64, y: &[f64], mode: i8) -> MeshState {
+    pub fn mesh_state_in(&self, j: usize, t: f64, y: &[f64], mode: i8, clipped: bool) -> MeshState {
         let m = &self.meshes[j];
         let (delta, delta_d) = self.delta(j, y);
         let (phi, phid) = self.phase(j, t, y);
@@ -343,15 +348,14 @@ impl System {
                 _ => (0.0, 0.0, 0),
             }
         };
-        let mut fm = k * g + m.c_m * gd * xd;
-        // Contact cannot pull: only the damping part can be clipped (k*g has the flank's sign).
-        if b > 0.0 {
-            if contact == 1 {
-                fm = fm.max(0.0);
-            } else if contact == -1 {
-                fm = fm.min(0.0);
-            }
-        }
+        let raw = k * g + m.c_m * gd * xd;
+        // Contact cannot pull. The clip is a discrete state switched at the roots of `raw`, so
+        // the force law stays smooth between events (no kink for the error control).
+        let fm = if b > 0.0 && contact != 0 && clipped {
+            0.0
+        } else {
+            raw
+        };
         let mut fext = if j == 0 {
             self.inputs.mesh_load.value(t)
         } else {
@@ -371,6 +375,7 @@ impl System {
             kd,
             e_rate,
             fm,
+            raw,
             fdamp: fm - k * g,
             fext,
             contact,
@@ -379,7 +384,7 @@ impl System {
 
     #[inline]
     pub fn mesh_state(&self, j: usize, t: f64, y: &[f64]) -> MeshState {
-        self.mesh_state_in(j, t, y, self.mode[j])
+        self.mesh_state_in(j, t, y, self.mode[j], self.clipped[j])
     }
 
     /// Relative bearing displacement `d = q_from - q_to` and its rate.
@@ -489,6 +494,15 @@ impl System {
     #[inline]
     pub fn root_value(&self, r: RootFn, t: f64, y: &[f64]) -> f64 {
         let nm = self.meshes.len();
+        if r.push {
+            let j = r.mode_index;
+            let mode = self.mode[j];
+            if mode == 0 {
+                return 1.0;
+            }
+            let raw = self.mesh_state_in(j, t, y, mode, false).raw;
+            return f64::from(mode) * raw;
+        }
         if r.mode_index < nm {
             let x = self.mesh_x(r.mode_index, t, y);
             let b = self.meshes[r.mode_index].backlash;
@@ -536,9 +550,23 @@ impl System {
         self.roots.iter().any(|r| r.mode_index == mode_index)
     }
 
+    /// Whether mesh `j` in its current contact mode has its force clipped (the unclipped law
+    /// would pull).
+    pub fn classify_clip(&self, j: usize, t: f64, y: &[f64]) -> bool {
+        let r = RootFn {
+            mode_index: j,
+            upper: true,
+            push: true,
+        };
+        self.meshes[j].backlash > 0.0 && self.root_value(r, t, y) <= 0.0
+    }
+
     pub fn classify_all(&mut self, t: f64, y: &[f64]) {
         for i in 0..self.mode.len() {
             self.mode[i] = self.classify(i, t, y);
+        }
+        for j in 0..self.meshes.len() {
+            self.clipped[j] = self.classify_clip(j, t, y);
         }
     }
 
