@@ -284,13 +284,17 @@ impl Dop853 {
         &self.k[12 * self.len..13 * self.len]
     }
 
-    fn stage(&mut self, sys: &System, t: f64, y: &[f64], h: f64, s: usize) {
+    /// Stage `s`: `k_s = f(t + c_s h, y + h sum a_sj k_j)`. The work integrals (components from
+    /// `n_dyn` on) are pure quadratures that `f` does not read, so intermediate stages combine
+    /// only the dynamic components; `full` combines all (the new solution).
+    fn stage(&mut self, sys: &System, t: f64, y: &[f64], h: f64, s: usize, full: bool) {
         let len = self.len;
-        self.ytmp.copy_from_slice(y);
+        let m = if full { len } else { sys.layout.n_err };
+        self.ytmp[..m].copy_from_slice(&y[..m]);
         for &(j, a) in A[s] {
             let c = h * a;
-            let kj = &self.k[j * len..(j + 1) * len];
-            for (yt, &k) in self.ytmp.iter_mut().zip(kj) {
+            let kj = &self.k[j * len..j * len + m];
+            for (yt, &k) in self.ytmp[..m].iter_mut().zip(kj) {
                 *yt += c * k;
             }
         }
@@ -302,10 +306,10 @@ impl Dop853 {
     /// the candidate is not finite).
     pub fn attempt(&mut self, sys: &System, t: f64, y: &[f64], h: f64) -> f64 {
         for s in 1..N_STEP - 1 {
-            self.stage(sys, t, y, h, s);
+            self.stage(sys, t, y, h, s, false);
         }
         // Stage 13 evaluates f at y_new = y + h * sum b_j k_j (row 12 of A holds b).
-        self.stage(sys, t, y, h, N_STEP - 1);
+        self.stage(sys, t, y, h, N_STEP - 1, true);
         self.ynew.copy_from_slice(&self.ytmp);
         self.error_norm(sys, y, h)
     }
@@ -337,7 +341,7 @@ impl Dop853 {
     /// Build the continuous extension of the attempted step (three more stages).
     pub fn prepare_dense(&mut self, sys: &System, t: f64, y: &[f64], h: f64) {
         for s in N_STEP..N_EXT {
-            self.stage(sys, t, y, h, s);
+            self.stage(sys, t, y, h, s, false);
         }
         let len = self.len;
         self.y_old.copy_from_slice(y);
