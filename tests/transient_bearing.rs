@@ -69,6 +69,14 @@ fn errors_name_the_input_or_the_time() {
     let e = sim.try_set_input(Input::KmExt(0), -1.0).unwrap_err();
     assert!(e.reason.contains("gr_km_ext"), "{}", e.reason);
     assert!(sim.try_set_input(Input::TeExt(3), 0.0).is_err());
+    let e = sim
+        .try_set_input_derivative(Input::Speed, 3, 1.0)
+        .unwrap_err();
+    assert!(
+        e.reason.contains("op_speed") && e.reason.contains("order 3"),
+        "{}",
+        e.reason
+    );
     let e = sim.advance_to(0.5e-3).unwrap_err();
     assert_eq!(e.time, 1e-3);
     assert!(e.reason.contains("cannot advance"));

@@ -627,18 +627,35 @@ impl Simulator {
     }
 
     /// Time derivative `order` (1 or 2) of an input, valid from the current time on (FMI
-    /// input interpolation). Returns false for other orders or unknown inputs.
-    pub fn set_input_derivative(&mut self, input: Input, order: u32, value: f64) -> bool {
+    /// input interpolation: `value(t) = v + d1 (t - t0) + d2 (t - t0)^2 / 2`). Other orders and
+    /// inputs the model does not have are ignored; `try_set_input_derivative` reports them.
+    pub fn set_input_derivative(&mut self, input: Input, order: u32, value: f64) {
         let t = self.t;
-        let mut ok = false;
-        self.change_input(
-            |s| {
-                ok = s.set_derivative(order, value, t);
-                ok
-            },
-            input,
-        );
-        ok
+        self.change_input(|s| s.set_derivative(order, value, t), input);
+    }
+
+    /// `set_input_derivative` that refuses unknown inputs, orders other than 1 and 2 and
+    /// non-finite values, naming the input.
+    pub fn try_set_input_derivative(
+        &mut self,
+        input: Input,
+        order: u32,
+        value: f64,
+    ) -> Result<(), SimError> {
+        if self.signal(input).is_none() {
+            return Err(self.error(format!("the model has no input {input:?}")));
+        }
+        let name = self.input_name(input);
+        if !(1..=2).contains(&order) {
+            return Err(self.error(format!(
+                "input {name}: derivative order {order} is not supported (1 or 2)"
+            )));
+        }
+        if !value.is_finite() {
+            return Err(self.error(format!("input {name}: derivative {value} is not finite")));
+        }
+        self.set_input_derivative(input, order, value);
+        Ok(())
     }
 
     /// Apply a change to one input; account the energy jump of streamed mesh inputs and any
