@@ -8,6 +8,7 @@
 mod common;
 
 use common::benchmark_with;
+use gearbox_nvh::excitation::{Descriptor, Excitation};
 use gearbox_nvh::model::Model;
 use gearbox_nvh::transient::{Input, Method, Simulator, SolverOptions};
 use std::alloc::{GlobalAlloc, Layout, System};

@@ -1,7 +1,9 @@
 //! Periodic mesh excitation: transmission error `e(phi)` and relative mesh stiffness
-//! `k_m(phi)/k_bar`, with their phase derivatives. One interface ([`Excitation`]) so that
-//! tabulated or streamed descriptors (LTCA coupling) plug in as further variants.
+//! `k_m(phi)/k_bar`, with their phase derivatives, and tooth-indexed errors. One interface
+//! ([`Excitation`]): the model file's Fourier series, or a source of [`crate::excitation`]
+//! (LTCA or measurement descriptor tables, or the streamed inputs).
 
+use crate::excitation::{MeshExcitation, ToothIndexed};
 use crate::model::format::{Harmonic, Mesh};
 
 /// Values of the excitation at one mesh phase.
@@ -21,6 +23,17 @@ pub struct ExcitationValue {
 #[derive(Debug, Clone, PartialEq)]
 pub enum Excitation {
     Fourier(Fourier),
+    /// Descriptor tables (or the streamed source: then `e` from this part is zero and the
+    /// stiffness is the input `km_ext`) plus tooth-indexed errors.
+    Descriptor(Box<DescriptorSource>),
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct DescriptorSource {
+    pub source: MeshExcitation,
+    pub tooth: ToothIndexed,
+    /// k_bar the relative stiffness refers to, N/m.
+    pub k_mean: f64,
 }
 
 impl Excitation {
@@ -28,10 +41,34 @@ impl Excitation {
         Excitation::Fourier(Fourier::from_mesh(mesh))
     }
 
+    /// The mesh-periodic part at phase `phi` and mesh load `load` (N, for load-dependent maps).
     #[inline]
-    pub fn eval(&self, phi: f64) -> ExcitationValue {
+    pub fn eval(&self, phi: f64, load: f64) -> ExcitationValue {
         match self {
             Excitation::Fourier(f) => f.eval(phi),
+            Excitation::Descriptor(d) => match d.source.eval(phi, load) {
+                Some([e, de, k, dk]) => ExcitationValue {
+                    e,
+                    de,
+                    k_rel: k / d.k_mean,
+                    dk_rel: dk / d.k_mean,
+                },
+                None => ExcitationValue {
+                    k_rel: 1.0,
+                    ..ExcitationValue::default()
+                },
+            },
+        }
+    }
+
+    /// Tooth-indexed error `(e, de/dtheta_p, de/dtheta_g)`, if any.
+    #[inline]
+    pub fn tooth(&self, theta_p: f64, theta_g: f64) -> Option<(f64, f64, f64)> {
+        match self {
+            Excitation::Descriptor(d) if !d.tooth.is_empty() => {
+                Some(d.tooth.eval(theta_p, theta_g))
+            }
+            _ => None,
         }
     }
 }
@@ -163,6 +200,7 @@ mod tests {
         let f = Fourier::from_mesh(&spec.meshes[0]);
         for &phi in &[0.0, 1.3, 1234.5] {
             let v = f.eval(phi);
+            assert_eq!(v, Excitation::Fourier(f.clone()).eval(phi, 0.0));
             let e = 1e-6 * (phi + 0.3).cos() + 2e-7 * (3.0 * phi - 1.1).cos();
             let de = -1e-6 * (phi + 0.3).sin() - 6e-7 * (3.0 * phi - 1.1).sin();
             assert!((v.e - e).abs() < 1e-18);

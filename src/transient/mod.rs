@@ -500,6 +500,46 @@ impl Simulator {
         self.last_event
     }
 
+    /// Use an excitation of [`crate::excitation`] for mesh `mesh` (descriptor tables with
+    /// tooth-indexed data, or the streamed source) instead of the model file's Fourier series.
+    /// The streamed values inside `exc` are not used: the inputs `<mesh>_te_ext` and
+    /// `<mesh>_km_ext` of this simulator are. With the streamed source, `e` comes from
+    /// `te_ext` (and tooth data) only and `k_m` from `km_ext`. A descriptor's mesh damping is used
+    /// when the model file gives none. Before the first step the start state is recomputed;
+    /// later, the energy change counts as supplied by the inputs.
+    pub fn set_mesh_excitation(
+        &mut self,
+        mesh: usize,
+        exc: &crate::excitation::Excitation,
+    ) -> Result<(), SimError> {
+        let Some(spec_mesh) = self.model.spec().meshes.get(mesh) else {
+            return Err(self.error(format!("the model has no mesh {mesh}")));
+        };
+        let explicit_damping = spec_mesh.damping.is_some();
+        let e_before = self.sys.energy(self.t, &self.y);
+        let m = &mut self.sys.meshes[mesh];
+        m.exc = excitation::Excitation::Descriptor(Box::new(excitation::DescriptorSource {
+            source: exc.source.clone(),
+            tooth: exc.tooth.clone(),
+            k_mean: m.k_mean,
+        }));
+        m.km_external = matches!(exc.source, crate::excitation::MeshExcitation::Streamed)
+            || self.model.spec().meshes[mesh].stiffness_source
+                == crate::model::format::StiffnessSource::External;
+        if let (false, Some(c)) = (explicit_damping, exc.mesh_damping) {
+            m.c_m = c;
+        }
+        if self.stats.steps == 0 && self.stats.rejected == 0 {
+            self.start_from_static_state();
+        } else {
+            self.reclassify();
+            self.energy_jumps += self.sys.energy(self.t, &self.y) - e_before;
+            self.refresh();
+            self.fill_outputs();
+        }
+        Ok(())
+    }
+
     /// The full state vector `[q, q', theta_p?, work integrals]`.
     pub fn state(&self) -> &[f64] {
         &self.y

@@ -50,7 +50,10 @@ pub struct MeshModel {
     pub c_m: f64,
     pub backlash: f64,
     pub z_p: f64,
+    pub z_g: f64,
     pub phase: PhaseSource,
+    /// The gear's rotational coordinate (tooth-indexed data in torque-driven models).
+    pub gear_coordinate: Option<usize>,
     pub exc: Excitation,
     pub force_amp: f64,
     pub force_order: f64,
@@ -167,6 +170,9 @@ impl System {
                 c_m: row.c_mesh,
                 backlash: m.backlash,
                 z_p: f64::from(m.pinion.teeth),
+                z_g: f64::from(m.gear.teeth),
+                gear_coordinate: (spec.coordinates[row.gear].kind == CoordinateKind::Rotational)
+                    .then_some(row.gear),
                 phase: if speed_driven {
                     PhaseSource::Speed
                 } else {
@@ -316,8 +322,52 @@ impl System {
     #[inline]
     fn mesh_x(&self, j: usize, t: f64, y: &[f64]) -> f64 {
         let (d, _) = self.delta(j, y);
-        let (phi, _) = self.phase(j, t, y);
-        d - self.meshes[j].exc.eval(phi).e - self.inputs.te_ext[j].value(t)
+        d - self.mesh_e(j, t, y).0
+    }
+
+    /// Pinion and gear angles and rates for tooth-indexed data: the coordinates' own angles in
+    /// torque-driven models, rigid kinematics from theta_p otherwise.
+    #[inline]
+    fn shaft_angles(&self, j: usize, t: f64, y: &[f64]) -> [f64; 4] {
+        let m = &self.meshes[j];
+        let n = self.layout.n;
+        match (m.phase, m.gear_coordinate) {
+            (PhaseSource::Coordinate(p), Some(g)) => [y[p], y[n + p], y[g], y[n + g]],
+            _ => {
+                let (phi, phid) = self.phase(j, t, y);
+                let (tp, wp) = (phi / m.z_p, phid / m.z_p);
+                [tp, wp, tp * m.z_p / m.z_g, wp * m.z_p / m.z_g]
+            }
+        }
+    }
+
+    /// `(e, de/dt, k_m, dk_m/dt)` of mesh `j`: the periodic source, tooth-indexed errors and the
+    /// streamed inputs.
+    #[inline]
+    fn mesh_e(&self, j: usize, t: f64, y: &[f64]) -> (f64, f64, f64, f64) {
+        let m = &self.meshes[j];
+        let (phi, phid) = self.phase(j, t, y);
+        let load = if j == 0 {
+            self.inputs.mesh_load.value(t)
+        } else {
+            0.0
+        };
+        let ex = m.exc.eval(phi, load);
+        let te = &self.inputs.te_ext[j];
+        let mut e = ex.e + te.value(t);
+        let mut e_rate = ex.de * phid + te.rate(t);
+        let a = self.shaft_angles(j, t, y);
+        if let Some((v, dp, dg)) = m.exc.tooth(a[0], a[2]) {
+            e += v;
+            e_rate += dp * a[1] + dg * a[3];
+        }
+        let (k, kd) = if m.km_external {
+            let s = &self.inputs.km_ext[j];
+            (s.value(t), s.rate(t))
+        } else {
+            (m.k_mean * ex.k_rel, m.k_mean * ex.dk_rel * phid)
+        };
+        (e, e_rate, k, kd)
     }
 
     /// Mesh state in contact mode `mode`, with the no-pull clip active or not.
@@ -325,17 +375,8 @@ impl System {
     pub fn mesh_state_in(&self, j: usize, t: f64, y: &[f64], mode: i8, clipped: bool) -> MeshState {
         let m = &self.meshes[j];
         let (delta, delta_d) = self.delta(j, y);
-        let (phi, phid) = self.phase(j, t, y);
-        let ex = m.exc.eval(phi);
-        let te = &self.inputs.te_ext[j];
-        let e = ex.e + te.value(t);
-        let e_rate = ex.de * phid + te.rate(t);
-        let (k, kd) = if m.km_external {
-            let s = &self.inputs.km_ext[j];
-            (s.value(t), s.rate(t))
-        } else {
-            (m.k_mean * ex.k_rel, m.k_mean * ex.dk_rel * phid)
-        };
+        let (phi, _) = self.phase(j, t, y);
+        let (e, e_rate, k, kd) = self.mesh_e(j, t, y);
         let x = delta - e;
         let xd = delta_d - e_rate;
         let b = m.backlash;
@@ -613,7 +654,7 @@ impl System {
         let mut rhs = nalgebra::DVector::zeros(n);
         let f0 = self.inputs.mesh_load.v;
         for (j, m) in self.meshes.iter().enumerate() {
-            let e0 = m.exc.eval(0.0).e + self.inputs.te_ext[j].v;
+            let e0 = m.exc.eval(0.0, if j == 0 { f0 } else { 0.0 }).e + self.inputs.te_ext[j].v;
             let back = j == 0 && f0 < 0.0;
             let offset = e0 - if back { m.backlash } else { 0.0 };
             let load = if j == 0 { f0 } else { 0.0 };
