@@ -43,13 +43,16 @@ fn allocations() -> u64 {
 
 /// Communication steps of 1e-4 s with input changes in between; returns allocations counted
 /// after a warm-up of 0.01 s.
-fn count(model: &Model, method: Method) -> u64 {
+fn count(model: &Model, method: Method, exc: Option<&Excitation>) -> u64 {
     let opts = SolverOptions {
         method,
         rtol: 1e-7,
         ..SolverOptions::default()
     };
     let mut sim = Simulator::new(model, &opts).unwrap();
+    if let Some(e) = exc {
+        sim.set_mesh_excitation(0, e).unwrap();
+    }
     sim.advance_to(0.01).unwrap();
     let mut sink = 0.0;
     let before = allocations();
@@ -83,9 +86,20 @@ fn advance_to_allocates_nothing() {
         v["bearings"] = serde_json::json!([{ "name": "brg_seat", "from": "hsg_seat", "to": "ground",
             "stiffness": 1e7, "clearance": 1e-8, "exponent": 1.5 }]);
     });
-    for (name, model) in [("linear", &linear), ("backlash", &backlash)] {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/examples/data/spur_23x67_synthetic.json"
+    );
+    let d = Descriptor::load(std::path::Path::new(path)).unwrap();
+    let table = Excitation::from_descriptor(&linear.spec().meshes[0], &d).unwrap();
+    let cases = [
+        ("linear", &linear, None),
+        ("backlash", &backlash, None),
+        ("descriptor", &backlash, Some(&table)),
+    ];
+    for (name, model, exc) in cases {
         for method in [Method::Explicit, Method::Implicit] {
-            let n = count(model, method);
+            let n = count(model, method, exc);
             assert_eq!(
                 n, 0,
                 "{name} {method:?}: {n} allocations inside the stepping loop"

@@ -73,3 +73,52 @@ fn low_speed_mesh_force_follows_the_quasi_static_force_of_the_descriptor() {
     );
     assert!(sim.outputs()[ie].abs() < 1e-6 * sim.outputs()[output_index(&model, "sol_energy")]);
 }
+
+#[test]
+fn light_load_with_descriptor_excitation_rattles_without_chattering() {
+    // The loaded TE of the descriptor far exceeds the static deflection under 100 N: the
+    // teeth rattle, and where the unclipped force slides along zero the clip is applied
+    // continuously instead of switching at every step.
+    let model = benchmark_with(|v| {
+        v["meshes"][0]["backlash"] = 1e-7.into();
+        v["meshes"][0]["excitation"]["force_amp"] = 0.0.into();
+        v["operating"]["mesh_load"] = 100.0.into();
+    });
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/examples/data/spur_23x67_synthetic.json"
+    );
+    let d = Descriptor::load(std::path::Path::new(path)).unwrap();
+    let ex = Excitation::from_descriptor(&model.spec().meshes[0], &d).unwrap();
+    // The implicit method (cubic Hermite dense output) can stop with a chattering-contact
+    // error in this case; the explicit one is the method for rattle.
+    {
+        let method = gearbox_nvh::transient::Method::Explicit;
+        let mut sim = Simulator::new(
+            &model,
+            &SolverOptions {
+                method,
+                rtol: 1e-7,
+                ..SolverOptions::default()
+            },
+        )
+        .unwrap();
+        sim.set_mesh_excitation(0, &ex).unwrap();
+        sim.advance_to(0.03)
+            .unwrap_or_else(|e| panic!("{method:?}: {e}"));
+        assert!(sim.stats().events > 10, "{method:?}: {:?}", sim.stats());
+        let o = sim.outputs();
+        let diss =
+            o[output_index(&model, "sol_diss_struct")] + o[output_index(&model, "sol_diss_mesh")];
+        let res = o[output_index(&model, "sol_energy_residual")];
+        let e = o[output_index(&model, "sol_energy")];
+        println!(
+            "{method:?}: residual {res:e} J, energy {e:e} J, dissipated {diss:e} J, {:?}",
+            sim.stats()
+        );
+        assert!(
+            res.abs() < 1e-4 * diss,
+            "{method:?}: residual {res:e} J, dissipated {diss:e} J"
+        );
+    }
+}

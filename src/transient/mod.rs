@@ -733,11 +733,24 @@ impl Simulator {
             if m != self.sys.mode[i] {
                 self.sys.mode[i] = m;
                 self.count_event(i);
+                if i < self.sys.sliding.len() {
+                    self.sys.sliding[i] = false;
+                }
             }
         }
         for j in 0..self.sys.meshes.len() {
             self.sys.clipped[j] = self.sys.classify_clip(j, self.t, &self.y);
         }
+    }
+
+    /// Clip states of the first 64 meshes as bits (stall detection).
+    fn clip_bits(&self) -> u64 {
+        self.sys
+            .clipped
+            .iter()
+            .take(64)
+            .enumerate()
+            .fold(0, |a, (j, &c)| a | (u64::from(c) << j))
     }
 
     fn count_event(&mut self, i: usize) {
@@ -917,7 +930,9 @@ impl Simulator {
         let sv = self.acoustics.source(&self.y_ev[n..2 * n]);
         let period = self.period(t_ev, &self.y_ev);
         self.acoustics.advance(t_ev, src_left, sv, period);
-        if t_ev - self.t <= 1e-15 * self.t.abs().max(1.0) {
+        let no_progress = 1e-15 * self.t.abs().max(1.0) + 1e-9 * self.options.max_step.min(1e-3);
+        let stalled = t_ev - self.t <= no_progress;
+        if stalled {
             self.stalled += 1;
             if self.stalled > MAX_STALLED_EVENTS {
                 return Err(self.error(format!("{MAX_STALLED_EVENTS} contact changes without time progress (chattering contact)")));
@@ -930,7 +945,20 @@ impl Simulator {
         self.pin_theta();
         // Every element is re-classified: roots that coincide (a flank and the clip of an
         // undamped mesh) switch together.
+        let modes_before = self.stats.events;
+        let clip_before = self.clip_bits();
         self.reclassify();
+        if stalled && self.stalled >= 2 && self.stats.events == modes_before {
+            // The clip switches back and forth without progress: the unclipped force slides
+            // along zero; apply the clip continuously there.
+            let clip_after = self.clip_bits();
+            for j in 0..self.sys.meshes.len() {
+                if (clip_before >> j) & 1 != (clip_after >> j) & 1 || self.stalled >= 4 {
+                    self.sys.sliding[j] = self.sys.mode[j] != 0;
+                    self.sys.clipped[j] = false;
+                }
+            }
+        }
         self.refresh();
         let src = self.acoustics.source(&self.stepper.f0()[n..]);
         self.acoustics.jump(src);
@@ -1034,6 +1062,8 @@ impl Simulator {
         w.i8s(&self.sys.mode);
         let clipped: Vec<i8> = self.sys.clipped.iter().map(|&c| i8::from(c)).collect();
         w.i8s(&clipped);
+        let sliding: Vec<i8> = self.sys.sliding.iter().map(|&c| i8::from(c)).collect();
+        w.i8s(&sliding);
         w.f64s(&self.roots_prev);
         let inp = &self.sys.inputs;
         let signals = [inp.speed, inp.mesh_load, inp.drive_torque, inp.load_torque];
@@ -1114,6 +1144,10 @@ impl Simulator {
         let mut clipped = vec![0i8; s.sys.clipped.len()];
         r.i8s_into(&mut clipped, "clip states")?;
         for (c, &v) in s.sys.clipped.iter_mut().zip(&clipped) {
+            *c = v != 0;
+        }
+        r.i8s_into(&mut clipped, "sliding states")?;
+        for (c, &v) in s.sys.sliding.iter_mut().zip(&clipped) {
             *c = v != 0;
         }
         r.f64s_into(&mut s.roots_prev, "root values")?;

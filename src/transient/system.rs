@@ -135,6 +135,9 @@ pub struct System {
     pub mode: Vec<i8>,
     /// Per mesh: in contact but the damping would pull, so the force is clipped to zero.
     pub clipped: Vec<bool>,
+    /// Per mesh: the unclipped force slides along zero (the clip would switch at every step);
+    /// the clip is then applied continuously, without events, until the contact mode changes.
+    pub sliding: Vec<bool>,
     pub roots: Vec<RootFn>,
     /// Per state component: absolute and relative tolerance weights.
     pub atol: Vec<f64>,
@@ -265,6 +268,7 @@ impl System {
             },
             mode: vec![0; nm + bearings.len()],
             clipped: vec![false; nm],
+            sliding: vec![false; nm],
             meshes,
             bearings,
             torque,
@@ -392,7 +396,13 @@ impl System {
         let raw = k * g + m.c_m * gd * xd;
         // Contact cannot pull. The clip is a discrete state switched at the roots of `raw`, so
         // the force law stays smooth between events (no kink for the error control).
-        let fm = if b > 0.0 && contact != 0 && clipped {
+        let fm = if b > 0.0 && contact != 0 && self.sliding[j] {
+            if contact == 1 {
+                raw.max(0.0)
+            } else {
+                raw.min(0.0)
+            }
+        } else if b > 0.0 && contact != 0 && clipped {
             0.0
         } else {
             raw
@@ -538,7 +548,7 @@ impl System {
         if r.push {
             let j = r.mode_index;
             let mode = self.mode[j];
-            if mode == 0 {
+            if mode == 0 || self.sliding[j] {
                 return 1.0;
             }
             let raw = self.mesh_state_in(j, t, y, mode, false).raw;
