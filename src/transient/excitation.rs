@@ -42,7 +42,7 @@ impl Excitation {
     }
 
     /// The mesh-periodic part at phase `phi` and mesh load `load` (N, for load-dependent maps).
-    #[inline]
+    #[inline(always)]
     pub fn eval(&self, phi: f64, load: f64) -> ExcitationValue {
         match self {
             Excitation::Fourier(f) => f.eval(phi),
@@ -59,6 +59,11 @@ impl Excitation {
                 },
             },
         }
+    }
+
+    #[inline]
+    pub fn has_tooth(&self) -> bool {
+        matches!(self, Excitation::Descriptor(d) if !d.tooth.is_empty())
     }
 
     /// Tooth-indexed error `(e, de/dtheta_p, de/dtheta_g)`, if any.

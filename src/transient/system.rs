@@ -108,6 +108,16 @@ pub struct MeshState {
     pub contact: i8,
 }
 
+/// Excitation values of one mesh at one state.
+#[derive(Debug, Clone, Copy)]
+struct MeshExc {
+    phi: f64,
+    e: f64,
+    e_rate: f64,
+    k: f64,
+    kd: f64,
+}
+
 /// What a root function watches: element `mode_index`, upper or lower boundary, or (`push`)
 /// the sign of a mesh's unclipped contact force (the no-pull clip switches there).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -310,7 +320,7 @@ impl System {
     }
 
     /// Mesh phase and its rate, rad and rad/s.
-    #[inline]
+    #[inline(always)]
     pub fn phase(&self, j: usize, t: f64, y: &[f64]) -> (f64, f64) {
         let m = &self.meshes[j];
         match m.phase {
@@ -326,7 +336,7 @@ impl System {
     #[inline]
     fn mesh_x(&self, j: usize, t: f64, y: &[f64]) -> f64 {
         let (d, _) = self.delta(j, y);
-        d - self.mesh_e(j, t, y).0
+        d - self.mesh_e(j, t, y).e
     }
 
     /// Pinion and gear angles and rates for tooth-indexed data: the coordinates' own angles in
@@ -345,10 +355,10 @@ impl System {
         }
     }
 
-    /// `(e, de/dt, k_m, dk_m/dt)` of mesh `j`: the periodic source, tooth-indexed errors and the
-    /// streamed inputs.
-    #[inline]
-    fn mesh_e(&self, j: usize, t: f64, y: &[f64]) -> (f64, f64, f64, f64) {
+    /// Phase, `e`, `de/dt`, `k_m`, `dk_m/dt` of mesh `j`: the periodic source, tooth-indexed
+    /// errors and the streamed inputs.
+    #[inline(always)]
+    fn mesh_e(&self, j: usize, t: f64, y: &[f64]) -> MeshExc {
         let m = &self.meshes[j];
         let (phi, phid) = self.phase(j, t, y);
         let load = if j == 0 {
@@ -360,10 +370,12 @@ impl System {
         let te = &self.inputs.te_ext[j];
         let mut e = ex.e + te.value(t);
         let mut e_rate = ex.de * phid + te.rate(t);
-        let a = self.shaft_angles(j, t, y);
-        if let Some((v, dp, dg)) = m.exc.tooth(a[0], a[2]) {
-            e += v;
-            e_rate += dp * a[1] + dg * a[3];
+        if m.exc.has_tooth() {
+            let a = self.shaft_angles(j, t, y);
+            if let Some((v, dp, dg)) = m.exc.tooth(a[0], a[2]) {
+                e += v;
+                e_rate += dp * a[1] + dg * a[3];
+            }
         }
         let (k, kd) = if m.km_external {
             let s = &self.inputs.km_ext[j];
@@ -371,7 +383,13 @@ impl System {
         } else {
             (m.k_mean * ex.k_rel, m.k_mean * ex.dk_rel * phid)
         };
-        (e, e_rate, k, kd)
+        MeshExc {
+            phi,
+            e,
+            e_rate,
+            k,
+            kd,
+        }
     }
 
     /// Mesh state in contact mode `mode`, with the no-pull clip active or not.
@@ -379,8 +397,13 @@ impl System {
     pub fn mesh_state_in(&self, j: usize, t: f64, y: &[f64], mode: i8, clipped: bool) -> MeshState {
         let m = &self.meshes[j];
         let (delta, delta_d) = self.delta(j, y);
-        let (phi, _) = self.phase(j, t, y);
-        let (e, e_rate, k, kd) = self.mesh_e(j, t, y);
+        let MeshExc {
+            phi,
+            e,
+            e_rate,
+            k,
+            kd,
+        } = self.mesh_e(j, t, y);
         let x = delta - e;
         let xd = delta_d - e_rate;
         let b = m.backlash;
