@@ -16,6 +16,12 @@ pub enum Target {
     Bearing(usize, BearingField),
     Speed,
     MeshLoad,
+    DriveTorque,
+    LoadTorque,
+    SolverMethod,
+    SolverRtol,
+    SolverAtol,
+    SolverMaxStep,
     Density,
     SoundSpeed,
     RadiatorArea(usize),
@@ -33,6 +39,8 @@ pub enum MeshField {
     TePhase(usize),
     KmRel(usize),
     KmPhase(usize),
+    /// 0 internal stiffness, 1 the streamed input `<mesh>_km_ext`.
+    KmSource,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -75,6 +83,21 @@ pub fn parameters(model: &ModelFile) -> Vec<Parameter> {
         "static mesh force F0 along the line of action".into(),
         Target::MeshLoad,
     ));
+    if model.operating.drive == Drive::Torque {
+        out.push(p(
+            "op_drive_torque".into(),
+            "N.m",
+            "driving torque on the pinion".into(),
+            Target::DriveTorque,
+        ));
+        out.push(p(
+            "op_load_torque".into(),
+            "N.m",
+            "load torque on the gear".into(),
+            Target::LoadTorque,
+        ));
+    }
+    solver_parameters(&mut out);
     for (i, c) in model.coordinates.iter().enumerate() {
         out.push(match c.kind {
             CoordinateKind::Translational => p(
@@ -153,6 +176,33 @@ pub fn parameters(model: &ModelFile) -> Vec<Parameter> {
     out
 }
 
+fn solver_parameters(out: &mut Vec<Parameter>) {
+    out.push(p(
+        "sol_method".into(),
+        "1",
+        "transient method: 0 explicit DOP853, 1 implicit TR-BDF2".into(),
+        Target::SolverMethod,
+    ));
+    out.push(p(
+        "sol_rtol".into(),
+        "1",
+        "relative tolerance of the transient solver".into(),
+        Target::SolverRtol,
+    ));
+    out.push(p(
+        "sol_atol".into(),
+        "m",
+        "absolute tolerance of the transient solver".into(),
+        Target::SolverAtol,
+    ));
+    out.push(p(
+        "sol_max_step".into(),
+        "s",
+        "largest internal step of the transient solver".into(),
+        Target::SolverMaxStep,
+    ));
+}
+
 fn stiffness_unit(model: &ModelFile, coord: &str) -> &'static str {
     let rotational = model
         .coordinates
@@ -173,6 +223,12 @@ fn mesh_parameters(out: &mut Vec<Parameter>, i: usize, m: &Mesh) {
         "N/m",
         "mean mesh stiffness k_bar".into(),
         t(MeshField::KMean),
+    ));
+    out.push(p(
+        format!("{n}_km_source"),
+        "1",
+        "mesh stiffness source in the transient: 0 internal, 1 the streamed input km_ext".into(),
+        t(MeshField::KmSource),
     ));
     out.push(p(
         format!("{n}_c_mesh"),
@@ -285,6 +341,15 @@ pub fn get(model: &ModelFile, target: Target) -> f64 {
         }
         Target::Speed => model.operating.speed_rpm,
         Target::MeshLoad => model.operating.mesh_load,
+        Target::DriveTorque => model.operating.drive_torque,
+        Target::LoadTorque => model.operating.load_torque,
+        Target::SolverMethod => match model.solver.method {
+            SolverMethod::Explicit => 0.0,
+            SolverMethod::Implicit => 1.0,
+        },
+        Target::SolverRtol => model.solver.rtol,
+        Target::SolverAtol => model.solver.atol,
+        Target::SolverMaxStep => model.solver.max_step,
         Target::Density => acoustics(model).map_or(0.0, |a| a.density),
         Target::SoundSpeed => acoustics(model).map_or(0.0, |a| a.sound_speed),
         Target::RadiatorArea(i) => acoustics(model).map_or(0.0, |a| a.radiators[i].area),
@@ -307,6 +372,10 @@ fn get_mesh(m: &Mesh, f: MeshField, beta: f64) -> f64 {
         MeshField::TePhase(h) => m.transmission_error.harmonics[h].phase,
         MeshField::KmRel(h) => m.stiffness_variation.harmonics[h].amp,
         MeshField::KmPhase(h) => m.stiffness_variation.harmonics[h].phase,
+        MeshField::KmSource => match m.stiffness_source {
+            StiffnessSource::Internal => 0.0,
+            StiffnessSource::External => 1.0,
+        },
     }
 }
 
@@ -331,6 +400,19 @@ pub fn set(model: &mut ModelFile, target: Target, v: f64) {
         }
         Target::Speed => model.operating.speed_rpm = v,
         Target::MeshLoad => model.operating.mesh_load = v,
+        Target::DriveTorque => model.operating.drive_torque = v,
+        Target::LoadTorque => model.operating.load_torque = v,
+        // Any value other than 1 selects the default explicit method.
+        Target::SolverMethod => {
+            model.solver.method = if v == 1.0 {
+                SolverMethod::Implicit
+            } else {
+                SolverMethod::Explicit
+            }
+        }
+        Target::SolverRtol => model.solver.rtol = v,
+        Target::SolverAtol => model.solver.atol = v,
+        Target::SolverMaxStep => model.solver.max_step = v,
         Target::Density
         | Target::SoundSpeed
         | Target::RadiatorArea(_)
@@ -359,5 +441,12 @@ fn set_mesh(m: &mut Mesh, f: MeshField, v: f64) {
         MeshField::TePhase(h) => m.transmission_error.harmonics[h].phase = v,
         MeshField::KmRel(h) => m.stiffness_variation.harmonics[h].amp = v,
         MeshField::KmPhase(h) => m.stiffness_variation.harmonics[h].phase = v,
+        MeshField::KmSource => {
+            m.stiffness_source = if v == 1.0 {
+                StiffnessSource::External
+            } else {
+                StiffnessSource::Internal
+            }
+        }
     }
 }
