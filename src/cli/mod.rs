@@ -7,6 +7,7 @@ pub mod modes;
 pub mod montecarlo;
 pub mod package;
 pub mod plot;
+pub mod simulate;
 pub mod sweep;
 
 use clap::{Parser, Subcommand};
@@ -35,6 +36,8 @@ pub enum Command {
     Sweep(sweep::SweepArgs),
     /// Seeded Monte Carlo propagation of relative parameter scatter.
     Montecarlo(montecarlo::MonteCarloArgs),
+    /// Nonlinear transient simulation (contact loss, impacts, run-ups) to CSV and plots.
+    Simulate(simulate::SimulateArgs),
     /// Write an FMI 2.0 Co-Simulation FMU for a model file (default: the benchmark).
     Package(package::PackageArgs),
 }
@@ -46,6 +49,7 @@ pub fn run(cli: Cli) -> Result<(), String> {
         Command::Modes(a) => modes::run(a),
         Command::Sweep(a) => sweep::run(a),
         Command::Montecarlo(a) => montecarlo::run(a),
+        Command::Simulate(a) => simulate::run(a),
         Command::Package(a) => package::run(a),
     }
 }

@@ -92,8 +92,8 @@ pub fn check(model: &ModelFile) -> Vec<FieldError> {
     for (i, b) in model.bearings.iter().enumerate() {
         check_bearing(&mut c, &format!("bearings[{i}]"), b, &coords);
     }
-    c.non_negative("operating.speed_rpm", model.operating.speed_rpm);
-    c.finite("operating.mesh_load", model.operating.mesh_load);
+    check_operating(&mut c, model, &coords);
+    check_solver(&mut c, &model.solver);
     if let Some(a) = &model.acoustics {
         check_acoustics(&mut c, a, &coords);
     }
@@ -315,6 +315,50 @@ fn check_mesh(c: &mut Checker, p: &str, m: &Mesh, coords: &HashMap<String, Coord
     if m.excitation.order == 0 {
         c.fail(format!("{p}.excitation.order"), "must be at least 1");
     }
+}
+
+fn check_operating(c: &mut Checker, model: &ModelFile, coords: &HashMap<String, CoordinateKind>) {
+    let op = &model.operating;
+    c.finite("operating.mesh_load", op.mesh_load);
+    c.finite("operating.drive_torque", op.drive_torque);
+    c.finite("operating.load_torque", op.load_torque);
+    if op.drive == Drive::Speed {
+        c.non_negative("operating.speed_rpm", op.speed_rpm);
+        return;
+    }
+    c.finite("operating.speed_rpm", op.speed_rpm);
+    if model.meshes.is_empty() {
+        c.fail(
+            "operating.drive",
+            "a torque-driven model needs at least one mesh",
+        );
+    }
+    for (i, m) in model.meshes.iter().enumerate() {
+        let sides = [("pinion", &m.pinion), ("gear", &m.gear)];
+        for (side, g) in sides {
+            // Only the first mesh's gear carries the load torque; every pinion sets a phase.
+            if side == "gear" && i > 0 {
+                continue;
+            }
+            if coords.get(&g.coordinate) == Some(&CoordinateKind::Translational) {
+                c.fail(
+                    format!("meshes[{i}].{side}.coordinate"),
+                    "a torque-driven model needs a rotational coordinate here (its angle sets the mesh phase and carries the torque)",
+                );
+            }
+        }
+    }
+}
+
+fn check_solver(c: &mut Checker, s: &Solver) {
+    if c.finite("solver.rtol", s.rtol) && !(s.rtol > 0.0 && s.rtol < 0.1) {
+        c.fail(
+            "solver.rtol",
+            format!("must lie in (0, 0.1), got {}", s.rtol),
+        );
+    }
+    c.positive("solver.atol", s.atol);
+    c.positive("solver.max_step", s.max_step);
 }
 
 fn check_harmonics(c: &mut Checker, p: &str, hs: &[Harmonic]) {
