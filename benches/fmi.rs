@@ -97,9 +97,24 @@ impl Drop for Inst {
     }
 }
 
-/// Time of one right-hand-side evaluation, ns, when the transient solver exposes it.
+/// Time of one right-hand-side evaluation of the default model at its static state, ns.
 fn rhs_ns() -> Option<f64> {
-    None
+    use gearbox_nvh::transient::system::System;
+    let m = Model::benchmark();
+    let o = gearbox_nvh::fmi::instance::solver_options(&m, &SolverOptions::default());
+    let sys = System::new(&m, o.rtol, o.atol);
+    let mut y = vec![0.0; sys.layout.len];
+    sys.static_state(&mut y);
+    let mut dy = vec![0.0; sys.layout.len];
+    let n = 2_000_000;
+    let t = Instant::now();
+    let mut acc = 0.0;
+    for k in 0..n {
+        sys.rhs(k as f64 * 1e-9, &y, &mut dy);
+        acc += dy[0];
+    }
+    assert!(acc.is_finite());
+    Some(t.elapsed().as_secs_f64() / n as f64 * 1e9)
 }
 
 fn real_time_factor(params: &[(&str, f64)], label: &str) {

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="GearboxNVH" guid="{491bbbf1-fcf3-2a0f-0476-aeeea3784094}" description="Seed paper benchmark (section 9, table 10): pinion, gear, housing seat and radiating panel on the line of action." author="GearboxNVH" version="0.1.0" license="MIT OR Apache-2.0" generationTool="GearboxNVH 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="GearboxNVH" guid="{a0ae33c6-18d2-e5cb-293c-ffbd8b559a62}" description="Seed paper benchmark (section 9, table 10): pinion, gear, housing seat and radiating panel on the line of action." author="GearboxNVH" version="0.1.0" license="MIT OR Apache-2.0" generationTool="GearboxNVH 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="GearboxNVH" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rpm">
@@ -14,14 +14,15 @@
     <Unit name="N/m">
       <BaseUnit kg="1" s="-2"/>
     </Unit>
+    <Unit name="1"/>
+    <Unit name="s">
+      <BaseUnit s="1"/>
+    </Unit>
     <Unit name="kg">
       <BaseUnit kg="1"/>
     </Unit>
     <Unit name="1/s">
       <BaseUnit s="-1"/>
-    </Unit>
-    <Unit name="s">
-      <BaseUnit s="1"/>
     </Unit>
     <Unit name="N.s/m">
       <BaseUnit kg="1" s="-1"/>
@@ -29,7 +30,6 @@
     <Unit name="rad">
       <BaseUnit rad="1"/>
     </Unit>
-    <Unit name="1"/>
     <Unit name="kg/m3">
       <BaseUnit kg="1" m="-3"/>
     </Unit>
@@ -63,23 +63,23 @@
     <SimpleType name="TranslationalStiffness">
       <Real quantity="TranslationalStiffness" unit="N/m"/>
     </SimpleType>
+    <SimpleType name="Ratio">
+      <Real quantity="Ratio" unit="1"/>
+    </SimpleType>
+    <SimpleType name="Time">
+      <Real quantity="Time" unit="s"/>
+    </SimpleType>
     <SimpleType name="Mass">
       <Real quantity="Mass" unit="kg"/>
     </SimpleType>
     <SimpleType name="InverseTime">
       <Real quantity="InverseTime" unit="1/s"/>
     </SimpleType>
-    <SimpleType name="Time">
-      <Real quantity="Time" unit="s"/>
-    </SimpleType>
     <SimpleType name="TranslationalDamping">
       <Real quantity="TranslationalDamping" unit="N.s/m"/>
     </SimpleType>
     <SimpleType name="Angle">
       <Real quantity="Angle" unit="rad"/>
-    </SimpleType>
-    <SimpleType name="Ratio">
-      <Real quantity="Ratio" unit="1"/>
     </SimpleType>
     <SimpleType name="Density">
       <Real quantity="Density" unit="kg/m3"/>
@@ -135,148 +135,174 @@
     <ScalarVariable name="gr_km_ext" valueReference="4" description="mesh stiffness streamed by the master" causality="input" variability="continuous">
       <Real declaredType="TranslationalStiffness" unit="N/m" start="1.2e9"/>
     </ScalarVariable>
-    <ScalarVariable name="gr_pinion_mass" valueReference="5" description="mass of coordinate gr_pinion" causality="parameter" variability="fixed" initial="exact">
-      <Real declaredType="Mass" unit="kg" start="1.8"/>
-    </ScalarVariable>
-    <ScalarVariable name="gr_gear_mass" valueReference="6" description="mass of coordinate gr_gear" causality="parameter" variability="fixed" initial="exact">
-      <Real declaredType="Mass" unit="kg" start="2.4"/>
-    </ScalarVariable>
-    <ScalarVariable name="hsg_seat_mass" valueReference="7" description="mass of coordinate hsg_seat" causality="parameter" variability="fixed" initial="exact">
-      <Real declaredType="Mass" unit="kg" start="12.0"/>
-    </ScalarVariable>
-    <ScalarVariable name="hsg_panel_mass" valueReference="8" description="mass of coordinate hsg_panel" causality="parameter" variability="fixed" initial="exact">
-      <Real declaredType="Mass" unit="kg" start="25.0"/>
-    </ScalarVariable>
-    <ScalarVariable name="brg_k1" valueReference="9" description="stiffness between gr_pinion and ground" causality="parameter" variability="fixed" initial="exact">
-      <Real declaredType="TranslationalStiffness" unit="N/m" start="3e8"/>
-    </ScalarVariable>
-    <ScalarVariable name="brg_k23" valueReference="10" description="stiffness between gr_gear and hsg_seat" causality="parameter" variability="fixed" initial="exact">
-      <Real declaredType="TranslationalStiffness" unit="N/m" start="2e8"/>
-    </ScalarVariable>
-    <ScalarVariable name="hsg_k34" valueReference="11" description="stiffness between hsg_seat and hsg_panel" causality="parameter" variability="fixed" initial="exact">
-      <Real declaredType="TranslationalStiffness" unit="N/m" start="4e8"/>
-    </ScalarVariable>
-    <ScalarVariable name="hsg_k4" valueReference="12" description="stiffness between hsg_panel and ground" causality="parameter" variability="fixed" initial="exact">
-      <Real declaredType="TranslationalStiffness" unit="N/m" start="1.5e8"/>
-    </ScalarVariable>
-    <ScalarVariable name="hsg_alpha" valueReference="13" description="Rayleigh mass-proportional damping" causality="parameter" variability="fixed" initial="exact">
-      <Real declaredType="InverseTime" unit="1/s" start="84.97"/>
-    </ScalarVariable>
-    <ScalarVariable name="hsg_beta" valueReference="14" description="Rayleigh stiffness-proportional damping" causality="parameter" variability="fixed" initial="exact">
-      <Real declaredType="Time" unit="s" start="2.864e-6"/>
-    </ScalarVariable>
-    <ScalarVariable name="gr_k_mean" valueReference="15" description="mean mesh stiffness k_bar" causality="parameter" variability="fixed" initial="exact">
-      <Real declaredType="TranslationalStiffness" unit="N/m" start="1.2e9"/>
-    </ScalarVariable>
-    <ScalarVariable name="gr_c_mesh" valueReference="16" description="mesh damping c_m" causality="parameter" variability="fixed" initial="exact">
-      <Real declaredType="TranslationalDamping" unit="N.s/m" start="3436.8"/>
-    </ScalarVariable>
-    <ScalarVariable name="gr_backlash" valueReference="17" description="total backlash b" causality="parameter" variability="fixed" initial="exact">
-      <Real declaredType="Length" unit="m" start="0.0"/>
-    </ScalarVariable>
-    <ScalarVariable name="gr_force_amp" valueReference="18" description="equivalent harmonic mesh force (peak)" causality="parameter" variability="fixed" initial="exact">
-      <Real declaredType="Force" unit="N" start="100.0"/>
-    </ScalarVariable>
-    <ScalarVariable name="gr_te_mean" valueReference="19" description="mean transmission error e0" causality="parameter" variability="fixed" initial="exact">
-      <Real declaredType="Length" unit="m" start="0.0"/>
-    </ScalarVariable>
-    <ScalarVariable name="gr_te_amp[1]" valueReference="20" description="TE amplitude, mesh harmonic 1" causality="parameter" variability="fixed" initial="exact">
-      <Real declaredType="Length" unit="m" start="0.0"/>
-    </ScalarVariable>
-    <ScalarVariable name="gr_te_phase[1]" valueReference="21" description="TE phase, mesh harmonic 1" causality="parameter" variability="fixed" initial="exact">
-      <Real declaredType="Angle" unit="rad" start="0.0"/>
-    </ScalarVariable>
-    <ScalarVariable name="gr_km_rel[1]" valueReference="22" description="relative mesh-stiffness amplitude, harmonic 1" causality="parameter" variability="fixed" initial="exact">
-      <Real declaredType="Ratio" unit="1" start="0.0"/>
-    </ScalarVariable>
-    <ScalarVariable name="gr_km_phase[1]" valueReference="23" description="mesh-stiffness phase, harmonic 1" causality="parameter" variability="fixed" initial="exact">
-      <Real declaredType="Angle" unit="rad" start="0.0"/>
-    </ScalarVariable>
-    <ScalarVariable name="ac_rho" valueReference="24" description="density of the acoustic medium" causality="parameter" variability="fixed" initial="exact">
-      <Real declaredType="Density" unit="kg/m3" start="1.21"/>
-    </ScalarVariable>
-    <ScalarVariable name="ac_c" valueReference="25" description="speed of sound" causality="parameter" variability="fixed" initial="exact">
-      <Real declaredType="Velocity" unit="m/s" start="343.0"/>
-    </ScalarVariable>
-    <ScalarVariable name="ac_panel_area" valueReference="26" description="radiating area driven by hsg_panel" causality="parameter" variability="fixed" initial="exact">
-      <Real declaredType="Area" unit="m2" start="0.08"/>
-    </ScalarVariable>
-    <ScalarVariable name="ac_mic_distance" valueReference="27" description="distance of receiver ac_mic from the radiators" causality="parameter" variability="fixed" initial="exact">
-      <Real declaredType="Length" unit="m" start="1.0"/>
-    </ScalarVariable>
-    <ScalarVariable name="sol_rtol" valueReference="28" description="relative tolerance of the transient solver (fmi2SetupExperiment&apos;s tolerance overrides it when defined)" causality="parameter" variability="fixed" initial="exact">
-      <Real declaredType="Ratio" unit="1" start="1e-8"/>
-    </ScalarVariable>
-    <ScalarVariable name="sol_atol" valueReference="29" description="absolute tolerance of the transient solver" causality="parameter" variability="fixed" initial="exact">
-      <Real declaredType="Length" unit="m" start="1e-14"/>
-    </ScalarVariable>
-    <ScalarVariable name="sol_max_step" valueReference="30" description="largest internal step of the transient solver" causality="parameter" variability="fixed" initial="exact">
-      <Real declaredType="Time" unit="s" start="1e-5"/>
-    </ScalarVariable>
-    <ScalarVariable name="sol_method" valueReference="31" description="integration method: 0 explicit embedded Runge-Kutta pair, 1 A-stable implicit method (stiff models)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="sol_method" valueReference="5" description="transient method: 0 explicit DOP853, 1 implicit TR-BDF2" causality="parameter" variability="fixed" initial="exact">
       <Integer declaredType="SolverMethod" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="gr_pinion_u" valueReference="32" description="displacement of gr_pinion" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="sol_rtol" valueReference="6" description="relative tolerance of the transient solver" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="Ratio" unit="1" start="1e-8"/>
+    </ScalarVariable>
+    <ScalarVariable name="sol_atol" valueReference="7" description="absolute tolerance of the transient solver" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="Length" unit="m" start="1e-14"/>
+    </ScalarVariable>
+    <ScalarVariable name="sol_max_step" valueReference="8" description="largest internal step of the transient solver" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="Time" unit="s" start="1e-5"/>
+    </ScalarVariable>
+    <ScalarVariable name="gr_pinion_mass" valueReference="9" description="mass of coordinate gr_pinion" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="Mass" unit="kg" start="1.8"/>
+    </ScalarVariable>
+    <ScalarVariable name="gr_gear_mass" valueReference="10" description="mass of coordinate gr_gear" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="Mass" unit="kg" start="2.4"/>
+    </ScalarVariable>
+    <ScalarVariable name="hsg_seat_mass" valueReference="11" description="mass of coordinate hsg_seat" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="Mass" unit="kg" start="12.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="hsg_panel_mass" valueReference="12" description="mass of coordinate hsg_panel" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="Mass" unit="kg" start="25.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="brg_k1" valueReference="13" description="stiffness between gr_pinion and ground" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="TranslationalStiffness" unit="N/m" start="3e8"/>
+    </ScalarVariable>
+    <ScalarVariable name="brg_k23" valueReference="14" description="stiffness between gr_gear and hsg_seat" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="TranslationalStiffness" unit="N/m" start="2e8"/>
+    </ScalarVariable>
+    <ScalarVariable name="hsg_k34" valueReference="15" description="stiffness between hsg_seat and hsg_panel" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="TranslationalStiffness" unit="N/m" start="4e8"/>
+    </ScalarVariable>
+    <ScalarVariable name="hsg_k4" valueReference="16" description="stiffness between hsg_panel and ground" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="TranslationalStiffness" unit="N/m" start="1.5e8"/>
+    </ScalarVariable>
+    <ScalarVariable name="hsg_alpha" valueReference="17" description="Rayleigh mass-proportional damping" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="InverseTime" unit="1/s" start="84.97"/>
+    </ScalarVariable>
+    <ScalarVariable name="hsg_beta" valueReference="18" description="Rayleigh stiffness-proportional damping" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="Time" unit="s" start="2.864e-6"/>
+    </ScalarVariable>
+    <ScalarVariable name="gr_k_mean" valueReference="19" description="mean mesh stiffness k_bar" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="TranslationalStiffness" unit="N/m" start="1.2e9"/>
+    </ScalarVariable>
+    <ScalarVariable name="gr_km_source" valueReference="20" description="mesh stiffness source in the transient: 0 internal, 1 the streamed input km_ext" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="Ratio" unit="1" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="gr_c_mesh" valueReference="21" description="mesh damping c_m" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="TranslationalDamping" unit="N.s/m" start="3436.8"/>
+    </ScalarVariable>
+    <ScalarVariable name="gr_backlash" valueReference="22" description="total backlash b" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="Length" unit="m" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="gr_force_amp" valueReference="23" description="equivalent harmonic mesh force (peak)" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="Force" unit="N" start="100.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="gr_te_mean" valueReference="24" description="mean transmission error e0" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="Length" unit="m" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="gr_te_amp[1]" valueReference="25" description="TE amplitude, mesh harmonic 1" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="Length" unit="m" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="gr_te_phase[1]" valueReference="26" description="TE phase, mesh harmonic 1" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="Angle" unit="rad" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="gr_km_rel[1]" valueReference="27" description="relative mesh-stiffness amplitude, harmonic 1" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="Ratio" unit="1" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="gr_km_phase[1]" valueReference="28" description="mesh-stiffness phase, harmonic 1" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="Angle" unit="rad" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="ac_rho" valueReference="29" description="density of the acoustic medium" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="Density" unit="kg/m3" start="1.21"/>
+    </ScalarVariable>
+    <ScalarVariable name="ac_c" valueReference="30" description="speed of sound" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="Velocity" unit="m/s" start="343.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="ac_panel_area" valueReference="31" description="radiating area driven by hsg_panel" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="Area" unit="m2" start="0.08"/>
+    </ScalarVariable>
+    <ScalarVariable name="ac_mic_distance" valueReference="32" description="distance of receiver ac_mic from the radiators" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="Length" unit="m" start="1.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="gr_pinion_u" valueReference="33" description="displacement of gr_pinion" causality="output" variability="continuous" initial="calculated">
       <Real declaredType="Length" unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="gr_pinion_v" valueReference="33" description="velocity of gr_pinion" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="gr_pinion_v" valueReference="34" description="velocity of gr_pinion" causality="output" variability="continuous" initial="calculated">
       <Real declaredType="Velocity" unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="gr_pinion_a" valueReference="34" description="acceleration of gr_pinion" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="gr_pinion_a" valueReference="35" description="acceleration of gr_pinion" causality="output" variability="continuous" initial="calculated">
       <Real declaredType="Acceleration" unit="m/s2"/>
     </ScalarVariable>
-    <ScalarVariable name="gr_gear_u" valueReference="35" description="displacement of gr_gear" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="gr_gear_u" valueReference="36" description="displacement of gr_gear" causality="output" variability="continuous" initial="calculated">
       <Real declaredType="Length" unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="gr_gear_v" valueReference="36" description="velocity of gr_gear" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="gr_gear_v" valueReference="37" description="velocity of gr_gear" causality="output" variability="continuous" initial="calculated">
       <Real declaredType="Velocity" unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="gr_gear_a" valueReference="37" description="acceleration of gr_gear" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="gr_gear_a" valueReference="38" description="acceleration of gr_gear" causality="output" variability="continuous" initial="calculated">
       <Real declaredType="Acceleration" unit="m/s2"/>
     </ScalarVariable>
-    <ScalarVariable name="hsg_seat_u" valueReference="38" description="displacement of hsg_seat" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="hsg_seat_u" valueReference="39" description="displacement of hsg_seat" causality="output" variability="continuous" initial="calculated">
       <Real declaredType="Length" unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="hsg_seat_v" valueReference="39" description="velocity of hsg_seat" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="hsg_seat_v" valueReference="40" description="velocity of hsg_seat" causality="output" variability="continuous" initial="calculated">
       <Real declaredType="Velocity" unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="hsg_seat_a" valueReference="40" description="acceleration of hsg_seat" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="hsg_seat_a" valueReference="41" description="acceleration of hsg_seat" causality="output" variability="continuous" initial="calculated">
       <Real declaredType="Acceleration" unit="m/s2"/>
     </ScalarVariable>
-    <ScalarVariable name="hsg_panel_u" valueReference="41" description="displacement of hsg_panel" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="hsg_panel_u" valueReference="42" description="displacement of hsg_panel" causality="output" variability="continuous" initial="calculated">
       <Real declaredType="Length" unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="hsg_panel_v" valueReference="42" description="velocity of hsg_panel" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="hsg_panel_v" valueReference="43" description="velocity of hsg_panel" causality="output" variability="continuous" initial="calculated">
       <Real declaredType="Velocity" unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="hsg_panel_a" valueReference="43" description="acceleration of hsg_panel" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="hsg_panel_a" valueReference="44" description="acceleration of hsg_panel" causality="output" variability="continuous" initial="calculated">
       <Real declaredType="Acceleration" unit="m/s2"/>
     </ScalarVariable>
-    <ScalarVariable name="gr_dte" valueReference="44" description="mesh compression delta (dynamic transmission error)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="gr_dte" valueReference="45" description="mesh compression delta (dynamic transmission error)" causality="output" variability="continuous" initial="calculated">
       <Real declaredType="Length" unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="gr_mesh_force" valueReference="45" description="mesh force F_m" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="gr_x_rel" valueReference="46" description="relative mesh displacement x = delta - e" causality="output" variability="continuous" initial="calculated">
+      <Real declaredType="Length" unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="gr_mesh_force" valueReference="47" description="mesh force F_m" causality="output" variability="continuous" initial="calculated">
       <Real declaredType="Force" unit="N"/>
     </ScalarVariable>
-    <ScalarVariable name="gr_contact" valueReference="46" description="1 drive flank, 0 free flight, -1 back flank" causality="output" variability="discrete" initial="calculated">
+    <ScalarVariable name="gr_contact" valueReference="48" description="1 drive flank, 0 free flight, -1 back flank" causality="output" variability="discrete" initial="calculated">
       <Integer declaredType="ContactState"/>
     </ScalarVariable>
-    <ScalarVariable name="gr_contact_events" valueReference="47" description="contact changes since the start" causality="output" variability="discrete" initial="calculated">
+    <ScalarVariable name="gr_contact_events" valueReference="49" description="contact changes since the start" causality="output" variability="discrete" initial="calculated">
       <Integer declaredType="EventCount"/>
     </ScalarVariable>
-    <ScalarVariable name="ac_p" valueReference="48" description="receiver pressure" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="ac_p" valueReference="50" description="pressure at receiver ac_mic" causality="output" variability="continuous" initial="calculated">
       <Real declaredType="Pressure" unit="Pa"/>
     </ScalarVariable>
-    <ScalarVariable name="ac_spl_fast" valueReference="49" description="receiver level, exponential fast weighting" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="ac_spl_fast" valueReference="51" description="receiver level, exponential fast weighting (0.125 s)" causality="output" variability="continuous" initial="calculated">
       <Real declaredType="SoundPressureLevel" unit="dB"/>
     </ScalarVariable>
-    <ScalarVariable name="sol_energy_residual" valueReference="50" description="energy balance residual" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="ac_spl_steady" valueReference="52" description="receiver level over the latest window of whole mesh periods" causality="output" variability="continuous" initial="calculated">
+      <Real declaredType="SoundPressureLevel" unit="dB"/>
+    </ScalarVariable>
+    <ScalarVariable name="sol_energy" valueReference="53" description="mechanical energy E" causality="output" variability="continuous" initial="calculated">
+      <Real declaredType="Energy" unit="J"/>
+    </ScalarVariable>
+    <ScalarVariable name="sol_work_ext" valueReference="54" description="work of the external forces and torques" causality="output" variability="continuous" initial="calculated">
+      <Real declaredType="Energy" unit="J"/>
+    </ScalarVariable>
+    <ScalarVariable name="sol_work_param" valueReference="55" description="parametric work of the varying mesh stiffness (1/2 k_m&apos; g^2)" causality="output" variability="continuous" initial="calculated">
+      <Real declaredType="Energy" unit="J"/>
+    </ScalarVariable>
+    <ScalarVariable name="sol_work_te" valueReference="56" description="work of the transmission-error excitation (-k_m g e&apos;)" causality="output" variability="continuous" initial="calculated">
+      <Real declaredType="Energy" unit="J"/>
+    </ScalarVariable>
+    <ScalarVariable name="sol_diss_struct" valueReference="57" description="energy dissipated by structural damping" causality="output" variability="continuous" initial="calculated">
+      <Real declaredType="Energy" unit="J"/>
+    </ScalarVariable>
+    <ScalarVariable name="sol_diss_mesh" valueReference="58" description="energy dissipated by mesh damping" causality="output" variability="continuous" initial="calculated">
+      <Real declaredType="Energy" unit="J"/>
+    </ScalarVariable>
+    <ScalarVariable name="sol_energy_residual" valueReference="59" description="energy balance residual (MODEL.md section 2)" causality="output" variability="continuous" initial="calculated">
       <Real declaredType="Energy" unit="J"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="32"/>
       <Unknown index="33"/>
       <Unknown index="34"/>
       <Unknown index="35"/>
@@ -295,9 +321,17 @@
       <Unknown index="48"/>
       <Unknown index="49"/>
       <Unknown index="50"/>
+      <Unknown index="51"/>
+      <Unknown index="52"/>
+      <Unknown index="53"/>
+      <Unknown index="54"/>
+      <Unknown index="55"/>
+      <Unknown index="56"/>
+      <Unknown index="57"/>
+      <Unknown index="58"/>
+      <Unknown index="59"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="32"/>
       <Unknown index="33"/>
       <Unknown index="34"/>
       <Unknown index="35"/>
@@ -316,6 +350,15 @@
       <Unknown index="48"/>
       <Unknown index="49"/>
       <Unknown index="50"/>
+      <Unknown index="51"/>
+      <Unknown index="52"/>
+      <Unknown index="53"/>
+      <Unknown index="54"/>
+      <Unknown index="55"/>
+      <Unknown index="56"/>
+      <Unknown index="57"/>
+      <Unknown index="58"/>
+      <Unknown index="59"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -805,7 +805,6 @@ fn omsimulator_habits_parameters_in_initialization_mode_state_every_step_input_d
 }
 
 #[test]
-#[ignore = "waits for the transient solver (issue 3): the placeholder never fails"]
 fn solver_failure_in_do_step_returns_discard_with_last_successful_time() {
     let api = Api::load();
     let f = Fmu::new(&api);
@@ -829,7 +828,6 @@ fn solver_failure_in_do_step_returns_discard_with_last_successful_time() {
 }
 
 #[test]
-#[ignore = "waits for the transient solver (issue 3): the placeholder has no contact events"]
 fn contact_events_are_logged_in_the_log_events_category() {
     let api = Api::load();
     let cases = gearbox_nvh::fmi::crosscheck::cases().unwrap();

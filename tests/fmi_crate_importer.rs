@@ -114,7 +114,6 @@ fn fmi_crate_runs_the_fmu_like_the_library_transient() {
 }
 
 #[test]
-#[ignore = "waits for the transient solver (issue 3): steady panel amplitude 1.3914e-7 m"]
 fn fmi_crate_reproduces_the_steady_panel_amplitude_at_3000_rpm() {
     let h = 1e-5;
     let steps = 30_000;

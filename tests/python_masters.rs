@@ -149,7 +149,6 @@ fn python_masters_fmpy_libcosim_fmutool() {
 }
 
 #[test]
-#[ignore = "waits for the transient solver (issue 3): steady panel amplitude 1.3914e-7 m in fmpy and libcosim"]
 fn python_masters_reproduce_the_steady_panel_amplitude() {
     pytest("solver");
 }

@@ -129,8 +129,13 @@ pub fn time_tolerance(t: f64, tc: f64, h: f64) -> f64 {
 /// (`own`, used where the model file declares none). A fresh instance uses
 /// `solver_options(model, &SolverOptions::default())`; references computed with the library
 /// use the same.
-pub fn solver_options(_model: &Model, own: &SolverOptions) -> SolverOptions {
-    own.clone()
+pub fn solver_options(model: &Model, own: &SolverOptions) -> SolverOptions {
+    if model.parameter("sol_rtol").is_some() {
+        // the model file's `solver` section, whose values are the FMU parameters sol_*
+        SolverOptions::from_model(model)
+    } else {
+        own.clone()
+    }
 }
 
 /// Load the model that an instance runs: from `resources/model.json`, or the built-in benchmark
@@ -709,12 +714,15 @@ impl Instance {
                 return Err(error("no simulation yet"));
             };
             let y = sim.outputs();
-            out[k] = match self.table.output_derivatives[j] {
-                DerivativeSource::Output(src) => y[src],
-                DerivativeSource::Difference if self.d.last_h > 0.0 => {
-                    (y[j] - self.d.prev_outputs[j]) / self.d.last_h
-                }
-                DerivativeSource::Difference => 0.0,
+            out[k] = match sim.output_derivative(j, order[k] as u32) {
+                Some(d) => d,
+                None => match self.table.output_derivatives[j] {
+                    DerivativeSource::Output(src) => y[src],
+                    DerivativeSource::Difference if self.d.last_h > 0.0 => {
+                        (y[j] - self.d.prev_outputs[j]) / self.d.last_h
+                    }
+                    DerivativeSource::Difference => 0.0,
+                },
             };
         }
         Ok(Status::Ok)
