@@ -5,6 +5,7 @@ pub mod benchmark;
 pub mod manifest;
 pub mod modes;
 pub mod montecarlo;
+pub mod package;
 pub mod plot;
 pub mod simulate;
 pub mod sweep;
@@ -37,6 +38,8 @@ pub enum Command {
     Montecarlo(montecarlo::MonteCarloArgs),
     /// Nonlinear transient simulation (contact loss, impacts, run-ups) to CSV and plots.
     Simulate(simulate::SimulateArgs),
+    /// Write an FMI 2.0 Co-Simulation FMU for a model file (default: the benchmark).
+    Package(package::PackageArgs),
 }
 
 /// Run the parsed command; the error text is printed by `main`.
@@ -47,6 +50,7 @@ pub fn run(cli: Cli) -> Result<(), String> {
         Command::Sweep(a) => sweep::run(a),
         Command::Montecarlo(a) => montecarlo::run(a),
         Command::Simulate(a) => simulate::run(a),
+        Command::Package(a) => package::run(a),
     }
 }
 
