@@ -204,6 +204,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     Ok(())
 }
 
+/// A legend entry and the lines it draws.
+type Group = (&'static str, fn(Family) -> bool);
+
 fn draw(
     out: &str,
     stems: &[(f64, f64, Family)],
@@ -277,7 +280,7 @@ fn draw(
         Family::GearSideband(..) => RGBColor(0, 150, 60).stroke_width(2),
         Family::Other => RGBColor(150, 150, 150).stroke_width(1),
     };
-    let groups: [(&str, fn(Family) -> bool); 4] = [
+    let groups: [Group; 4] = [
         ("combination lines", |f| f == Family::Other),
         ("gear-order lines / sidebands +- k f_g", |f| {
             matches!(f, Family::GearSideband(..))
