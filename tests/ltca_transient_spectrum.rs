@@ -128,7 +128,7 @@ fn fourier_te_harmonics_match_the_direct_harmonic_response() {
         // receiver_pressure leaves out the propagation delay r/c (1 m at 343 m/s); the
         // transient's pressure is delayed. Its delay line interpolates the radiator source on a
         // 2.5 us grid, which costs about (w dt)^2 / 8 in amplitude (2.5e-4 at h = 3, 3450 Hz):
-        // the pressure lines agree to that, the panel and mesh-force lines to 1e-8.
+        // the pressure lines agree to that, the panel and mesh-force lines to 1e-7.
         let p = receiver_pressure(model.spec(), &s, &q, omega, 0).unwrap()
             * Complex64::from_polar(1.0, -omega * 1.0 / 343.0);
         for (what, t, f) in [
