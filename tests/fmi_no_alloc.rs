@@ -1,5 +1,6 @@
 //! fmi2DoStep and the getters/setters of a running simulation allocate nothing (counting
-//! global allocator; the exported functions are called in-process from the rlib).
+//! global allocator; the exported functions are called in-process from the rlib). Only the
+//! test's own thread is counted: the test harness's threads allocate at their own pace.
 #![allow(unsafe_code)]
 
 use gearbox_nvh::fmi::description::guid;
@@ -7,22 +8,34 @@ use gearbox_nvh::fmi::ffi::*;
 use gearbox_nvh::fmi::VariableTable;
 use gearbox_nvh::model::Model;
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::ffi::CString;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+
+thread_local! {
+    static ALLOCS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn count() {
+    // try_with: the allocator also runs while thread-locals are torn down.
+    let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
+}
+
+fn allocations() -> usize {
+    ALLOCS.with(Cell::get)
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        count();
         unsafe { System.alloc(l) }
     }
     unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
         unsafe { System.dealloc(p, l) }
     }
     unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        count();
         unsafe { System.realloc(p, l, n) }
     }
 }
@@ -58,7 +71,7 @@ fn do_step_and_get_set_allocate_nothing() {
         assert_eq!(fmi2ExitInitializationMode(c), 0);
         let h = 1e-4;
         assert_eq!(fmi2DoStep(c, 0.0, h, 1), 0);
-        let before = ALLOCS.load(Ordering::Relaxed);
+        let before = allocations();
         for n in 1..200 {
             let v = 3000.0 + n as f64;
             assert_eq!(fmi2SetReal(c, &speed, 1, &v), 0);
@@ -66,7 +79,7 @@ fn do_step_and_get_set_allocate_nothing() {
             assert_eq!(fmi2DoStep(c, n as f64 * h, h, 1), 0);
             assert_eq!(fmi2GetReal(c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()), 0);
         }
-        let after = ALLOCS.load(Ordering::Relaxed);
+        let after = allocations();
         fmi2FreeInstance(c);
         assert_eq!(after - before, 0, "allocations on the hot path");
     }
