@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="GearboxNVH" guid="{a0ae33c6-18d2-e5cb-293c-ffbd8b559a62}" description="Seed paper benchmark (section 9, table 10): pinion, gear, housing seat and radiating panel on the line of action." author="GearboxNVH" version="0.1.0" license="MIT OR Apache-2.0" generationTool="GearboxNVH 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="GearboxNVH" guid="{caf3d2d2-60c3-1c36-e041-784175c893bb}" description="Seed paper benchmark (section 9, table 10): pinion, gear, housing seat and radiating panel on the line of action." author="GearboxNVH" version="0.1.0" license="MIT OR Apache-2.0" generationTool="GearboxNVH 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="GearboxNVH" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rpm">
@@ -110,6 +110,9 @@
     </SimpleType>
     <SimpleType name="SolverMethod" description="0 explicit Runge-Kutta pair, 1 A-stable implicit method">
       <Integer min="0" max="1"/>
+    </SimpleType>
+    <SimpleType name="ExcitationSource" description="-1 automatic, 0 Fourier series, 1 descriptor table, 2 streamed inputs">
+      <Integer min="-1" max="2"/>
     </SimpleType>
   </TypeDefinitions>
   <LogCategories>
@@ -299,6 +302,12 @@
     </ScalarVariable>
     <ScalarVariable name="sol_energy_residual" valueReference="59" description="energy balance residual (MODEL.md section 2)" causality="output" variability="continuous" initial="calculated">
       <Real declaredType="Energy" unit="J"/>
+    </ScalarVariable>
+    <ScalarVariable name="gr_excitation_source" valueReference="60" description="source of the mesh excitation: -1 automatic (the descriptor table when one is present, else Fourier), 0 the Fourier series of the model file, 1 the descriptor table, 2 streamed through the inputs te_ext and km_ext" causality="parameter" variability="fixed" initial="exact">
+      <Integer declaredType="ExcitationSource" start="-1"/>
+    </ScalarVariable>
+    <ScalarVariable name="gr_excitation_file" valueReference="61" description="excitation descriptor (JSON or CSV) read at initialization; a relative path is resolved against the FMU&apos;s resources directory; empty: the descriptor packaged in resources/ (if any)" causality="parameter" variability="fixed" initial="exact">
+      <String start=""/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

@@ -24,6 +24,7 @@ fn fmu_path() -> PathBuf {
             model_json: BENCHMARK_JSON,
             library: &fmi_common::library_path(),
             licenses: None,
+            excitation: None,
         },
         &out,
     )

@@ -38,6 +38,7 @@ fn fresh_fmu(dir: &Path) -> PathBuf {
             model_json: BENCHMARK_JSON,
             library: &fmi_common::library_path(),
             licenses: None,
+            excitation: None,
         },
         &out,
     )
@@ -112,6 +113,7 @@ fn variant_fmu(dir: &Path) -> PathBuf {
             model_json: &text,
             library: &fmi_common::library_path(),
             licenses: None,
+            excitation: None,
         },
         &out,
     )

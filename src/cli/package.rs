@@ -8,11 +8,16 @@
 //! For the glibc 2.17 baseline, build it with
 //! `cargo zigbuild --release --lib --target x86_64-unknown-linux-gnu.2.17` and pass
 //! `--library target/x86_64-unknown-linux-gnu/release/libgearbox_nvh.so` (see ci/build-fmu.sh).
+//! `--excitation FILE` ships an excitation descriptor (JSON or CSV, docs/excitation.md) for the
+//! first mesh as `resources/excitation.json` (or `.csv`); it is loaded and checked first, and a
+//! malformed file is refused with the loader's message naming the row or field.
 //! The default output is `target/fmu/<modelIdentifier>.fmu` relative to the current directory.
 
 use super::load_model;
 use clap::Args;
-use gearbox_nvh::fmi::package::{collect_licenses, write_fmu, FmuContents, LIBRARY_FILE};
+use gearbox_nvh::fmi::package::{
+    check_excitation, collect_licenses, write_fmu, FmuContents, LIBRARY_FILE,
+};
 use gearbox_nvh::model::BENCHMARK_JSON;
 use std::path::{Path, PathBuf};
 
@@ -27,13 +32,17 @@ pub struct PackageArgs {
     /// The cdylib to ship (default: libgearbox_nvh.so next to this executable).
     #[arg(long, value_name = "PATH")]
     pub library: Option<PathBuf>,
+    /// Excitation descriptor (JSON or CSV) for the first mesh, shipped in resources/ and used
+    /// by default (`<mesh>_excitation_source = -1`).
+    #[arg(long, value_name = "FILE")]
+    pub excitation: Option<PathBuf>,
     /// Skip collecting crate licences with `cargo metadata` (documentation/licenses/ then only
     /// holds a note saying so).
     #[arg(long)]
     pub no_licenses: bool,
     /// Instead of one FMU, write the FMI cross-check tree (benchmark, backlash, run-up FMUs with
     /// `_ref.csv`, `_ref.opt`, `_in.csv`) under DIR/fmus/2.0/cs/linux64/GearboxNVH/<version>/.
-    #[arg(long, value_name = "DIR", conflicts_with_all = ["model", "output"])]
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["model", "output", "excitation"])]
     pub cross_check: Option<PathBuf>,
 }
 
@@ -83,6 +92,13 @@ pub fn run(a: &PackageArgs) -> Result<(), String> {
         Some(p) => std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?,
         None => BENCHMARK_JSON.to_string(),
     };
+    let excitation = match &a.excitation {
+        Some(p) => Some(
+            check_excitation(&loaded.model, p)
+                .map_err(|e| format!("--excitation {}: {e}", p.display()))?,
+        ),
+        None => None,
+    };
     let library = match &a.library {
         Some(l) => l.clone(),
         None => default_library()?,
@@ -105,6 +121,7 @@ pub fn run(a: &PackageArgs) -> Result<(), String> {
             model_json: &text,
             library: &library,
             licenses,
+            excitation: excitation.as_ref().map(|(n, b)| (*n, b.as_slice())),
         },
         &out,
     )?;

@@ -178,6 +178,7 @@ pub fn export(dir: &Path, library: &Path) -> Result<Vec<PathBuf>, String> {
                 model_json: &c.model_json,
                 library,
                 licenses: None,
+                excitation: None,
             },
             &md.join(format!("{name}.fmu")),
         )?;

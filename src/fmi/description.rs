@@ -130,6 +130,8 @@ fn integer_type_name(v: &Variable) -> Option<&'static str> {
         Some("EventCount")
     } else if v.name == "sol_method" {
         Some("SolverMethod")
+    } else if v.name.ends_with("_excitation_source") {
+        Some("ExcitationSource")
     } else {
         None
     }
@@ -271,6 +273,12 @@ fn write(model: &Model, table: &VariableTable, guid: &str) -> String {
             "0",
             Some("1"),
         ),
+        (
+            "ExcitationSource",
+            "-1 automatic, 0 Fourier series, 1 descriptor table, 2 streamed inputs",
+            "-1",
+            Some("2"),
+        ),
     ];
     for (name, d, min, max) in int_types {
         if !table
@@ -328,6 +336,7 @@ fn write(model: &Model, table: &VariableTable, guid: &str) -> String {
         let start = v.start.map(|s| match v.ty {
             VarType::Real => real_str(s),
             VarType::Integer => (s as i64).to_string(),
+            VarType::String => String::new(),
         });
         match v.ty {
             VarType::Real => {
@@ -347,6 +356,10 @@ fn write(model: &Model, table: &VariableTable, guid: &str) -> String {
                     a.push(("start", s));
                 }
                 x.empty("Integer", &a);
+            }
+            VarType::String => {
+                let s = v.start_string.as_deref().unwrap_or("");
+                x.empty("String", &[("start", s)]);
             }
         }
         x.end("ScalarVariable");

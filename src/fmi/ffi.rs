@@ -430,8 +430,8 @@ pub unsafe extern "C" fn fmi2GetString(
     unsafe {
         with_instance(c, Call::GetString, |i| {
             let vr = slice(vr, nvr, "vr[]")?;
-            slice_mut(value, nvr, "value[]")?;
-            i.get_string(vr)
+            let out = slice_mut(value, nvr, "value[]")?;
+            i.get_string(vr, out)
         })
     }
 }
@@ -506,8 +506,12 @@ pub unsafe extern "C" fn fmi2SetString(
     unsafe {
         with_instance(c, Call::SetString, |i| {
             let vr = slice(vr, nvr, "vr[]")?;
-            slice(value, nvr, "value[]")?;
-            i.set_string(vr)
+            let ptrs = slice(value, nvr, "value[]")?;
+            // At most a few strings per call (the excitation files): no allocation limit
+            // concerns here, this is not fmi2DoStep.
+            // SAFETY: each non-null entry is a NUL-terminated string (FMI contract).
+            let strs: Vec<Option<&str>> = ptrs.iter().map(|&p| opt_str(p)).collect();
+            i.set_string(vr, &strs)
         })
     }
 }

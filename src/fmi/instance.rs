@@ -14,15 +14,24 @@
 //!   (the step ends at exactly `tc + h`), outside it the call is refused.
 //! - fmi2SetupExperiment's tolerance, when defined, sets `sol_rtol` unless the master set
 //!   `sol_rtol` itself.
+//! - Excitation descriptors (the packaged `resources/excitation.{json,csv}` and the files named by
+//!   `<mesh>_excitation_file`) are read when the simulator is built; a bad file makes
+//!   fmi2ExitInitializationMode return `fmi2Error` with the file and the loader's reason, and
+//!   the instance stays in initialization mode, where the master may fix the parameter.
 //! - Parameters are validated as a whole model (model-file checks) when initialization needs
 //!   the simulator (fmi2ExitInitializationMode or a get of an output in initialization mode).
 
 use super::description::{self, LOG_CATEGORIES, MAX_OUTPUT_DERIVATIVE_ORDER};
 use super::state::{Call, State};
 use super::uri;
-use super::variables::{Binding, Causality, DerivativeSource, SolverField, VarType, VariableTable};
+use super::variables::{
+    Binding, Causality, DerivativeSource, ExcitationSource, SolverField, VarType, VariableTable,
+};
+use crate::excitation::{Descriptor, Excitation, MeshExcitation};
 use crate::model::{params, Model, ModelFile};
 use crate::transient::{Method, Simulator, SolverOptions};
+use std::ffi::{c_char, CString};
+use std::path::{Path, PathBuf};
 
 /// fmi2Status.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
@@ -106,6 +115,18 @@ pub struct Dynamic {
     /// Outputs at the start of the last step and its length (output derivative estimates).
     prev_outputs: Vec<f64>,
     last_h: f64,
+    /// Per mesh: `<mesh>_excitation_source` (an [`ExcitationSource`] code).
+    exc_source: Vec<i32>,
+    /// Per mesh: `<mesh>_excitation_file`.
+    exc_file: Vec<String>,
+}
+
+/// Where the excitation of the meshes comes from, fixed at instantiation.
+struct ExcitationContext {
+    /// The unzipped `resources/` directory (relative descriptor paths are resolved against it).
+    resources: Option<PathBuf>,
+    /// The descriptor packaged in `resources/` (for the first mesh), with its file name.
+    packaged: Option<(String, Descriptor)>,
 }
 
 pub struct Instance {
@@ -113,6 +134,9 @@ pub struct Instance {
     guid: String,
     base: Model,
     table: VariableTable,
+    exc: ExcitationContext,
+    /// Strings handed out by the last fmi2GetString (valid until the next call).
+    strings: Vec<CString>,
     categories: [bool; N_CAT],
     sink: Box<dyn LogSink>,
     d: Dynamic,
@@ -136,6 +160,22 @@ pub fn solver_options(model: &Model, own: &SolverOptions) -> SolverOptions {
     } else {
         own.clone()
     }
+}
+
+/// File names the packager gives a descriptor in `resources/`, by the form it was in.
+pub const EXCITATION_FILES: [&str; 2] = ["excitation.json", "excitation.csv"];
+
+/// The descriptor packaged in a resources directory, if any: `(file name, descriptor)`.
+pub fn packaged_descriptor(dir: &Path) -> Result<Option<(String, Descriptor)>, String> {
+    for f in EXCITATION_FILES {
+        let p = dir.join(f);
+        if p.is_file() {
+            let d = Descriptor::load(&p)
+                .map_err(|e| format!("the packaged excitation descriptor resources/{f}: {e}"))?;
+            return Ok(Some((f.to_string(), d)));
+        }
+    }
+    Ok(None)
 }
 
 /// Load the model that an instance runs: from `resources/model.json`, or the built-in benchmark
@@ -172,6 +212,26 @@ impl Instance {
             Ok(m) => m,
             Err(e) => return Err((sink, e)),
         };
+        let resources = match location {
+            Some(l) if !l.trim().is_empty() => match uri::resource_dir(l) {
+                Ok(d) => Some(d),
+                Err(e) => return Err((sink, e)),
+            },
+            _ => None,
+        };
+        let packaged = match resources.as_deref().map(packaged_descriptor) {
+            Some(Ok(p)) => p,
+            Some(Err(e)) => return Err((sink, e)),
+            None => None,
+        };
+        if let (Some((f, d)), Some(m)) = (&packaged, base.spec().meshes.first()) {
+            if let Err(e) = Excitation::from_descriptor(m, d) {
+                return Err((
+                    sink,
+                    format!("the packaged excitation descriptor resources/{f}: {e}"),
+                ));
+            }
+        }
         let table = VariableTable::new(&base);
         let own = description::guid(&base, &table);
         if normalise_guid(guid) != normalise_guid(&own) {
@@ -187,6 +247,11 @@ impl Instance {
             guid: own,
             base,
             table,
+            exc: ExcitationContext {
+                resources,
+                packaged,
+            },
+            strings: Vec::new(),
             categories: [logging_on; N_CAT],
             sink,
             d,
@@ -215,6 +280,8 @@ impl Instance {
             terminated: false,
             prev_outputs: vec![0.0; table.n_outputs],
             last_h: 0.0,
+            exc_source: vec![ExcitationSource::Automatic as i32; base.spec().meshes.len()],
+            exc_file: vec![String::new(); base.spec().meshes.len()],
         }
     }
 
@@ -382,17 +449,109 @@ impl Instance {
         solver_options(model, own)
     }
 
+    /// The excitation mesh `mesh` of `model` runs with, from the source and file parameters:
+    /// `None` keeps the model file's Fourier series.
+    fn mesh_excitation(
+        &self,
+        model: &Model,
+        mesh: usize,
+        source: i32,
+        file: &str,
+    ) -> FmiResult<Option<Excitation>> {
+        let m = &model.spec().meshes[mesh];
+        let param = |s: &str| format!("{}_excitation_{s}", m.name);
+        let source = ExcitationSource::from_code(source).ok_or_else(|| {
+            error(format!(
+                "{} = {source} is not -1, 0, 1 or 2",
+                param("source")
+            ))
+        })?;
+        if source == ExcitationSource::Fourier {
+            return Ok(None);
+        }
+        if source == ExcitationSource::Streamed {
+            let mut e = Excitation::from_mesh(m);
+            e.source = MeshExcitation::Streamed;
+            return Ok(Some(e));
+        }
+        // the descriptor: the named file, else the packaged one (first mesh)
+        let descriptor: Option<(String, std::borrow::Cow<Descriptor>)> = if !file.is_empty() {
+            let p = Path::new(file);
+            let path = match (&self.exc.resources, p.is_relative()) {
+                (Some(r), true) => r.join(p),
+                _ => p.to_path_buf(),
+            };
+            let d = Descriptor::load(&path).map_err(|e| {
+                error(format!(
+                    "{} = {file:?} ({}): {e}",
+                    param("file"),
+                    path.display()
+                ))
+            })?;
+            Some((
+                format!("{} = {file:?}", param("file")),
+                std::borrow::Cow::Owned(d),
+            ))
+        } else {
+            match (&self.exc.packaged, mesh) {
+                (Some((f, d)), 0) => Some((
+                    format!("the packaged descriptor resources/{f}"),
+                    std::borrow::Cow::Borrowed(d),
+                )),
+                _ => None,
+            }
+        };
+        match descriptor {
+            Some((what, d)) => Excitation::from_descriptor(m, &d)
+                .map(Some)
+                .map_err(|e| error(format!("{what}: {e}"))),
+            None if source == ExcitationSource::Table => Err(error(format!(
+                "{} = 1 (descriptor table) but there is no descriptor: {} is empty and the FMU has no packaged descriptor{}",
+                param("source"),
+                param("file"),
+                if mesh == 0 { "" } else { " for this mesh" }
+            ))),
+            None => Ok(None),
+        }
+    }
+
+    /// A simulator for `spec` with the instance's excitation settings, at the start time.
+    fn build_sim(
+        &self,
+        spec: &ModelFile,
+        options: &SolverOptions,
+        start_time: f64,
+        exc_source: &[i32],
+        exc_file: &[String],
+    ) -> FmiResult<Simulator> {
+        let model = Model::new(spec.clone(), &spec.name)
+            .map_err(|e| error(format!("the parameters do not form a valid model: {e}")))?;
+        let options = Self::options_for(&model, options);
+        let mut sim = Simulator::new(&model, &options)
+            .map_err(|e| error(format!("cannot start the transient solver: {e}")))?;
+        sim.set_time(start_time);
+        for k in 0..spec.meshes.len() {
+            if let Some(e) = self.mesh_excitation(&model, k, exc_source[k], &exc_file[k])? {
+                sim.set_mesh_excitation(k, &e)
+                    .map_err(|e| error(format!("cannot use the excitation: {e}")))?;
+            }
+        }
+        Ok(sim)
+    }
+
     /// Build the simulator from the current parameters if they changed.
     fn ensure_sim(&mut self) -> FmiResult<()> {
         if self.d.sim.is_some() && !self.d.dirty {
             return Ok(());
         }
-        let model = Model::new(self.d.spec.clone(), &self.d.spec.name)
-            .map_err(|e| error(format!("the parameters do not form a valid model: {e}")))?;
-        let options = Self::options_for(&model, &self.d.options);
-        let mut sim = Simulator::new(&model, &options)
-            .map_err(|e| error(format!("cannot start the transient solver: {e}")))?;
-        sim.set_time(self.d.start_time);
+        let mut sim = self.build_sim(
+            &self.d.spec,
+            &self.d.options,
+            self.d.start_time,
+            &self.d.exc_source,
+            &self.d.exc_file,
+        )?;
+        let model = sim.model().clone();
         for (i, s) in Simulator::input_specs(&model).iter().enumerate() {
             sim.set_input(s.input, self.d.inputs[i]);
             for (o, &dv) in self.d.input_derivatives[i].iter().enumerate() {
@@ -436,6 +595,8 @@ impl Instance {
                 SolverField::MaxStep => self.d.options.max_step,
                 SolverField::Method => f64::from(super::variables::method_code(&self.d.options)),
             },
+            Binding::ExcitationSource(m) => f64::from(self.d.exc_source[m]),
+            Binding::ExcitationFile(_) => return Err(error("a String variable has no number")),
             Binding::Output(k) => {
                 if self.d.state == State::InitializationMode {
                     self.ensure_sim()?;
@@ -471,11 +632,22 @@ impl Instance {
         }
     }
 
-    pub fn get_string(&mut self, vr: &[u32]) -> FmiResult {
-        match vr.first() {
-            None => Ok(Status::Ok),
-            Some(r) => Err(self.no_such_type(*r, "String")),
+    /// The string values; the pointers stay valid until the next fmi2GetString (FMI 2.0
+    /// section 2.1.7).
+    pub fn get_string(&mut self, vr: &[u32], out: &mut [*const c_char]) -> FmiResult {
+        let mut files = Vec::with_capacity(vr.len());
+        for &r in vr {
+            let i = self.var(r, VarType::String)?;
+            let Binding::ExcitationFile(m) = self.table.vars[i].binding else {
+                return Err(error(format!("value reference {r} has no string value")));
+            };
+            files.push(CString::new(self.d.exc_file[m].clone()).unwrap_or_default());
         }
+        self.strings = files;
+        for (o, s) in out.iter_mut().zip(&self.strings) {
+            *o = s.as_ptr();
+        }
+        Ok(Status::Ok)
     }
 
     fn no_such_type(&self, vr: u32, ty: &str) -> FmiError {
@@ -596,7 +768,11 @@ impl Instance {
                     }
                 }
             }
-            Binding::Output(_) => {}
+            Binding::ExcitationSource(m) => {
+                self.d.exc_source[m] = v as i32;
+                self.d.dirty = true;
+            }
+            Binding::Output(_) | Binding::ExcitationFile(_) => {}
         }
     }
 
@@ -627,11 +803,37 @@ impl Instance {
         }
     }
 
-    pub fn set_string(&mut self, vr: &[u32]) -> FmiResult {
-        match vr.first() {
-            None => Ok(Status::Ok),
-            Some(r) => Err(self.no_such_type(*r, "String")),
+    /// Set String parameters (`None`: the master passed a null or non-UTF-8 string). All are
+    /// checked first, then all are written. The file is read when the simulator is built
+    /// (fmi2ExitInitializationMode), not here.
+    pub fn set_string(&mut self, vr: &[u32], values: &[Option<&str>]) -> FmiResult {
+        for (k, &r) in vr.iter().enumerate() {
+            let i = self.var(r, VarType::String)?;
+            let var = &self.table.vars[i];
+            if values[k].is_none() {
+                return Err(error(format!(
+                    "{} (value reference {r}): the value is a null pointer or not UTF-8",
+                    var.name
+                )));
+            }
+            if !matches!(
+                self.d.state,
+                State::Instantiated | State::InitializationMode
+            ) {
+                return Err(error(format!(
+                    "{} (value reference {r}) is a fixed parameter and cannot be changed after initialization (state {})",
+                    var.name,
+                    self.d.state.name()
+                )));
+            }
         }
+        for (k, &r) in vr.iter().enumerate() {
+            if let Binding::ExcitationFile(m) = self.table.vars[r as usize - 1].binding {
+                self.d.exc_file[m] = values[k].unwrap_or_default().to_string();
+                self.d.dirty = true;
+            }
+        }
+        Ok(Status::Ok)
     }
 
     // ----- derivatives ---------------------------------------------------------------------
@@ -905,6 +1107,11 @@ impl Instance {
         w.u8(s.terminated as u8);
         w.f64s(&s.prev_outputs);
         w.f64(s.last_h);
+        w.u64(s.exc_source.len() as u64);
+        for (c, f) in s.exc_source.iter().zip(&s.exc_file) {
+            w.i32(*c);
+            w.str(f);
+        }
         match &s.sim {
             Some(sim) => {
                 w.u8(1);
@@ -973,12 +1180,22 @@ impl Instance {
                 return Err("output count differs".into());
             }
             let last_h = r.f64()?;
+            let n_mesh = r.u64()? as usize;
+            if n_mesh != self.base.spec().meshes.len() {
+                return Err("mesh count differs".into());
+            }
+            let mut exc_source = Vec::with_capacity(n_mesh);
+            let mut exc_file = Vec::with_capacity(n_mesh);
+            for _ in 0..n_mesh {
+                exc_source.push(r.i32()?);
+                exc_file.push(r.str()?);
+            }
             let sim = if r.u8()? != 0 {
                 let n = r.u64()? as usize;
                 let b = r.take(n)?;
-                let model = Model::new(spec.clone(), &spec.name).map_err(|e| e.to_string())?;
-                let mut sim = Simulator::new(&model, &Self::options_for(&model, &options))
-                    .map_err(|e| e.to_string())?;
+                let mut sim = self
+                    .build_sim(&spec, &options, start_time, &exc_source, &exc_file)
+                    .map_err(|e| e.message)?;
                 sim.restore_bytes(b).map_err(|e| e.to_string())?;
                 Some(sim)
             } else {
@@ -1003,6 +1220,8 @@ impl Instance {
                 terminated,
                 prev_outputs,
                 last_h,
+                exc_source,
+                exc_file,
             })
         };
         inner().map_err(|e| bad(&e))
@@ -1017,7 +1236,7 @@ fn discard(message: String) -> FmiError {
 }
 
 const STATE_MAGIC: &[u8] = b"GNVH-FMUSTATE\0";
-const STATE_VERSION: u32 = 1;
+const STATE_VERSION: u32 = 2;
 
 struct Bytes(Vec<u8>);
 

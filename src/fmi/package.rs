@@ -23,6 +23,31 @@ pub struct FmuContents<'a> {
     pub library: &'a Path,
     /// Licence files of the compiled-in crates; `None` skips them (tests).
     pub licenses: Option<Vec<LicenseEntry>>,
+    /// An excitation descriptor for the first mesh, shipped as `resources/<name>` (name one of
+    /// [`super::instance::EXCITATION_FILES`]: `excitation.json` or `excitation.csv`): the text
+    /// and the name. Check it with [`check_excitation`] first.
+    pub excitation: Option<(&'a str, &'a [u8])>,
+}
+
+/// Load a descriptor file with the loader (refusing with its message naming the row or field)
+/// and check it against the model's first mesh; returns the `resources/` file name it is
+/// shipped under and its bytes.
+pub fn check_excitation(model: &Model, path: &Path) -> Result<(&'static str, Vec<u8>), String> {
+    let d = crate::excitation::Descriptor::load(path).map_err(|e| e.to_string())?;
+    let mesh = model
+        .spec()
+        .meshes
+        .first()
+        .ok_or("the model has no mesh to apply an excitation descriptor to")?;
+    crate::excitation::Excitation::from_descriptor(mesh, &d)
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    let csv = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("csv"));
+    let name = super::instance::EXCITATION_FILES[usize::from(csv)];
+    let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok((name, bytes))
 }
 
 /// One crate compiled into the binary and its licence texts.
@@ -77,10 +102,19 @@ pub fn write_fmu(c: &FmuContents, out: &Path) -> Result<(), String> {
         c.model_json.as_bytes(),
         0o644,
     )?;
+    if let Some((name, data)) = c.excitation {
+        if !super::instance::EXCITATION_FILES.contains(&name) {
+            return Err(format!(
+                "excitation resource name {name:?} is not one of {:?}",
+                super::instance::EXCITATION_FILES
+            ));
+        }
+        add(&mut zip, &format!("resources/{name}"), data, 0o644)?;
+    }
     add(
         &mut zip,
         "documentation/index.html",
-        documentation(c.model).as_bytes(),
+        documentation_with(c.model, c.excitation.map(|e| e.0)).as_bytes(),
         0o644,
     )?;
     if let Some(lic) = &c.licenses {
@@ -259,6 +293,11 @@ fn esc(s: &str) -> String {
 
 /// documentation/index.html: the variable table, the equations and the FMU's behaviour.
 pub fn documentation(model: &Model) -> String {
+    documentation_with(model, None)
+}
+
+/// The documentation page of an FMU that ships the descriptor `resources/<excitation>`.
+pub fn documentation_with(model: &Model, excitation: Option<&str>) -> String {
     let spec = model.spec();
     let table = VariableTable::new(model);
     let guid = description::guid(model, &table);
@@ -300,6 +339,7 @@ pub fn documentation(model: &Model) -> String {
         n_out
     ));
     h.push_str(EQUATIONS);
+    h.push_str(&excitation_section(model, excitation));
     h.push_str(&format!(
         "<h2>Behaviour</h2>\n<ul>\n\
 <li>Capabilities: variable communication step size; get, set and serialize FMU state (explicit versioned byte format, checked against the GUID); input interpolation through <code>fmi2SetRealInputDerivatives</code> (orders 1 and 2, inputs only; a new value of an input clears its derivatives until they are set again); output derivatives up to order {MAX_OUTPUT_DERIVATIVE_ORDER}: exact where they follow from the state (displacements, velocities, mesh compression), other Real outputs give the backward difference over the last communication step (0 before the first step); no directional derivatives.</li>\n\
@@ -313,6 +353,40 @@ pub fn documentation(model: &Model) -> String {
         LOG_CATEGORIES.iter().map(|c| format!("<code>{}</code> ({})", c.0, esc(c.1))).collect::<Vec<_>>().join(", ")
     ));
     h
+}
+
+fn excitation_section(model: &Model, excitation: Option<&str>) -> String {
+    let first = model
+        .spec()
+        .meshes
+        .first()
+        .map_or("gr".to_string(), |m| m.name.clone());
+    let packaged = match excitation {
+        Some(f) => format!(
+            "This FMU ships the descriptor <code>resources/{}</code> for mesh <code>{}</code>.",
+            esc(f),
+            esc(&first)
+        ),
+        None => "This FMU ships no descriptor.".to_string(),
+    };
+    format!("<h2>Mesh excitation source</h2>\n<p>{packaged} A descriptor (docs/excitation.md: LTCA or measured TE and \
+mesh stiffness over one mesh cycle, optionally at several loads, tooth-indexed errors, runout) is packaged with \
+<code>gearbox-nvh package MODEL.json --excitation FILE</code> (for the first mesh) or named at instantiation by the String \
+parameter <code>&lt;mesh&gt;_excitation_file</code>: a relative path is resolved against the resources directory; \
+empty means the packaged descriptor (first mesh only). The file is read when the simulator is built \
+(<code>fmi2ExitInitializationMode</code>); a missing or malformed file returns <code>fmi2Error</code> with the file and the \
+loader's reason (row or field), and the instance stays in initialization mode, where the parameter can be corrected.</p>\n\
+<p><code>&lt;mesh&gt;_excitation_source</code> (Integer, fixed) selects the source of <code>e</code> and <code>k_m</code>:</p>\n\
+<table><tr><th>value</th><th>e</th><th>k_m</th></tr>\n\
+<tr><td>-1 (default)</td><td colspan=2>1 when a descriptor is present (packaged or named), else 0</td></tr>\n\
+<tr><td>0 Fourier</td><td><code>e0 + sum E_h cos(h phi + psi_h)</code> (the Fourier parameters <code>&lt;mesh&gt;_te_*</code>)</td><td><code>k_bar (1 + sum kappa_h cos(h phi + chi_h))</code></td></tr>\n\
+<tr><td>1 table</td><td>descriptor TE spline in phi, linear in the mesh load, plus tooth-indexed errors and runout</td><td>descriptor stiffness spline</td></tr>\n\
+<tr><td>2 streamed</td><td>0 (only <code>te_ext</code>)</td><td><code>&lt;mesh&gt;_km_ext</code></td></tr>\n</table>\n\
+<p>Precedence: <code>&lt;mesh&gt;_te_ext</code> is added to <code>e</code> in every mode. <code>&lt;mesh&gt;_km_ext</code> is used \
+only in the streamed mode, or when <code>&lt;mesh&gt;_km_source = 1</code> (the model file's <code>stiffness_source: external</code>, \
+which replaces only the stiffness and keeps the Fourier or table TE). Mesh damping: the model file's explicit <code>damping</code>, \
+else the descriptor's <code>mesh_damping</code> (table mode), else <code>beta k_bar</code>. Streamed values between communication \
+points follow <code>u(t) = u0 + u1 (t - t0) + u2 (t - t0)^2 / 2</code> with the derivatives of <code>fmi2SetRealInputDerivatives</code>.</p>\n")
 }
 
 const EQUATIONS: &str = "<h2>Equations</h2>\n<pre>\n\

@@ -4,7 +4,8 @@
 //!
 //! Value references are the 1-based position in the table (one namespace for all types),
 //! so they are stable for a given model file. Order: inputs, model parameters, solver
-//! parameters, outputs.
+//! parameters, outputs, then the excitation parameters of each mesh (`<mesh>_excitation_source`,
+//! `<mesh>_excitation_file`; appended last so the earlier references did not move).
 
 use crate::model::params::{self, Target};
 use crate::model::Model;
@@ -65,6 +66,7 @@ impl Initial {
 pub enum VarType {
     Real,
     Integer,
+    String,
 }
 
 impl VarType {
@@ -72,6 +74,7 @@ impl VarType {
         match self {
             VarType::Real => "Real",
             VarType::Integer => "Integer",
+            VarType::String => "String",
         }
     }
 }
@@ -96,6 +99,36 @@ pub enum Binding {
     /// A transient output; the index is into `Simulator::outputs()`.
     Output(usize),
     Solver(SolverField),
+    /// `<mesh>_excitation_source` of mesh `i` (Integer, see [`ExcitationSource`]).
+    ExcitationSource(usize),
+    /// `<mesh>_excitation_file` of mesh `i` (String: a descriptor path).
+    ExcitationFile(usize),
+}
+
+/// Values of `<mesh>_excitation_source`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ExcitationSource {
+    /// -1 (default): the descriptor table when one is present (packaged in `resources/` or named
+    /// by `<mesh>_excitation_file`), else the model file's Fourier series.
+    Automatic = -1,
+    /// 0: the model file's Fourier series (the Fourier parameters).
+    Fourier = 0,
+    /// 1: the descriptor table (an error at initialization when there is no descriptor).
+    Table = 1,
+    /// 2: streamed: `e` only from `<mesh>_te_ext`, `k_m` from `<mesh>_km_ext`.
+    Streamed = 2,
+}
+
+impl ExcitationSource {
+    pub fn from_code(c: i32) -> Option<ExcitationSource> {
+        Some(match c {
+            -1 => ExcitationSource::Automatic,
+            0 => ExcitationSource::Fourier,
+            1 => ExcitationSource::Table,
+            2 => ExcitationSource::Streamed,
+            _ => return None,
+        })
+    }
 }
 
 /// How `fmi2GetRealOutputDerivatives` obtains the first derivative of a Real output.
@@ -118,8 +151,11 @@ pub struct Variable {
     pub initial: Option<Initial>,
     pub ty: VarType,
     pub unit: &'static str,
-    /// Start value (parameters and inputs); outputs have none.
+    /// Start value (parameters and inputs); outputs have none. String variables use
+    /// `start_string`.
     pub start: Option<f64>,
+    /// Start value of a String variable.
+    pub start_string: Option<String>,
     pub min: Option<f64>,
     pub max: Option<f64>,
     pub binding: Binding,
@@ -162,6 +198,7 @@ impl VariableTable {
                 ty: VarType::Real,
                 unit: s.var.unit,
                 start: Some(s.start),
+                start_string: None,
                 min: None,
                 max: None,
                 binding: Binding::Input(i, s.input),
@@ -179,6 +216,7 @@ impl VariableTable {
             push(Variable {
                 vr: 0,
                 start: Some(params::get(spec, p.target)),
+                start_string: None,
                 name: p.name,
                 description: p.description,
                 causality: Causality::Parameter,
@@ -215,6 +253,7 @@ impl VariableTable {
                 ty: VarType::Real,
                 unit,
                 start: Some(start),
+                start_string: None,
                 min: Some(0.0),
                 max: None,
                 binding: Binding::Solver(f),
@@ -231,6 +270,7 @@ impl VariableTable {
             ty: VarType::Integer,
             unit: "",
             start: Some(method_code(&o) as f64),
+            start_string: None,
             min: Some(0.0),
             max: Some(1.0),
             binding: Binding::Solver(SolverField::Method),
@@ -275,9 +315,46 @@ impl VariableTable {
                 ty,
                 unit: s.unit,
                 start: None,
+                start_string: None,
                 min,
                 max,
                 binding: Binding::Output(k),
+            });
+        }
+        for (i, m) in spec.meshes.iter().enumerate() {
+            push(Variable {
+                vr: 0,
+                name: format!("{}_excitation_source", m.name),
+                description: "source of the mesh excitation: -1 automatic (the descriptor table when one is present, else Fourier), 0 the Fourier series of the model file, 1 the descriptor table, 2 streamed through the inputs te_ext and km_ext".into(),
+                causality: Causality::Parameter,
+                variability: Variability::Fixed,
+                initial: Some(Initial::Exact),
+                ty: VarType::Integer,
+                unit: "",
+                start: Some(ExcitationSource::Automatic as i32 as f64),
+                start_string: None,
+                min: Some(-1.0),
+                max: Some(2.0),
+                binding: Binding::ExcitationSource(i),
+            });
+            push(Variable {
+                vr: 0,
+                name: format!("{}_excitation_file", m.name),
+                description: if i == 0 {
+                    "excitation descriptor (JSON or CSV) read at initialization; a relative path is resolved against the FMU's resources directory; empty: the descriptor packaged in resources/ (if any)".into()
+                } else {
+                    "excitation descriptor (JSON or CSV) read at initialization; a relative path is resolved against the FMU's resources directory; empty: none".into()
+                },
+                causality: Causality::Parameter,
+                variability: Variability::Fixed,
+                initial: Some(Initial::Exact),
+                ty: VarType::String,
+                unit: "",
+                start: None,
+                start_string: Some(String::new()),
+                min: None,
+                max: None,
+                binding: Binding::ExcitationFile(i),
             });
         }
         VariableTable {
