@@ -121,6 +121,64 @@ fn variant_fmu(dir: &Path) -> PathBuf {
     out
 }
 
+const SAMPLE: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/examples/data/spur_23x67_synthetic.json"
+);
+
+/// The benchmark with the synthetic 23/67 descriptor packaged in resources/ (the default source).
+fn ltca_fmu(dir: &Path) -> PathBuf {
+    let model = Model::benchmark();
+    let (name, bytes) =
+        gearbox_nvh::fmi::package::check_excitation(&model, Path::new(SAMPLE)).unwrap();
+    let out = dir.join("GearboxNVH_ltca.fmu");
+    write_fmu(
+        &FmuContents {
+            model: &model,
+            model_json: BENCHMARK_JSON,
+            library: &fmi_common::library_path(),
+            licenses: None,
+            excitation: Some((name, &bytes)),
+        },
+        &out,
+    )
+    .unwrap();
+    out
+}
+
+/// The descriptor's mesh functions along the rigid kinematics at 3000 rpm and a mesh load of
+/// 5 kN, every 6.25 us over 0.02 s: `time, gr_te_ext, gr_km_ext, d_te, d_km` (TE including the
+/// tooth-indexed errors and runout, stiffness, and their exact time derivatives), what an
+/// external LTCA co-simulation would stream.
+fn ltca_stream_csv(dir: &Path) -> PathBuf {
+    use gearbox_nvh::excitation::{Descriptor, Excitation, MeshArg};
+    let model = Model::benchmark();
+    let mesh = &model.spec().meshes[0];
+    let d = Descriptor::load(Path::new(SAMPLE)).unwrap();
+    let ex = Excitation::from_descriptor(mesh, &d).unwrap();
+    let omega = 3000.0 * std::f64::consts::PI / 30.0;
+    let mut text = String::from("time,gr_te_ext,gr_km_ext,d_te,d_km\n");
+    for n in 0..=3200 {
+        let t = n as f64 * 6.25e-6;
+        let a = MeshArg::kinematic(
+            t,
+            omega * t,
+            omega,
+            mesh.pinion.teeth,
+            mesh.gear.teeth,
+            5000.0,
+        );
+        let s = ex.sample(&a);
+        text.push_str(&format!(
+            "{t:e},{:e},{:e},{:e},{:e}\n",
+            s.e, s.k, s.e_dot, s.k_dot
+        ));
+    }
+    let path = dir.join("ltca_stream.csv");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
 fn pytest(marker: &str) {
     let Some(py) = python() else { return };
     let dir = root()
@@ -130,6 +188,8 @@ fn pytest(marker: &str) {
     let fmu = fresh_fmu(&dir);
     let csv = reference_csv(&dir);
     let variant = variant_fmu(&dir);
+    let ltca = ltca_fmu(&dir);
+    let stream = ltca_stream_csv(&dir);
     let cc = dir.join("cross-check");
     let _ = std::fs::remove_dir_all(&cc);
     gearbox_nvh::fmi::crosscheck::export(&cc, &fmi_common::library_path()).unwrap();
@@ -140,6 +200,11 @@ fn pytest(marker: &str) {
         .env("GNVH_REF_CSV", &csv)
         .env("GNVH_CROSS_CHECK", &cc)
         .env("GNVH_VARIANT_FMU", &variant)
+        .env("GNVH_LTCA_FMU", &ltca)
+        .env("GNVH_LTCA_STREAM_CSV", &stream)
+        .env("GNVH_SAMPLE_DESCRIPTOR", SAMPLE)
+        .env("GNVH_CLI", env!("CARGO_BIN_EXE_gearbox-nvh"))
+        .env("GNVH_LIBRARY", fmi_common::library_path())
         .status()
         .expect("run pytest");
     assert!(status.success(), "pytest -m '{marker}' failed");
