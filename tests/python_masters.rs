@@ -146,8 +146,8 @@ fn ltca_fmu(dir: &Path) -> PathBuf {
     out
 }
 
-/// The descriptor's mesh functions along the rigid kinematics at 3000 rpm and a mesh load of
-/// 5 kN, every 6.25 us over 0.02 s: `time, gr_te_ext, gr_km_ext, d_te, d_km` (TE including the
+/// The descriptor's mesh functions along the rigid kinematics at 300 rpm and a mesh load of
+/// 5 kN, every 6.25 us over 0.025 s: `time, gr_te_ext, gr_km_ext, d_te, d_km` (TE including the
 /// tooth-indexed errors and runout, stiffness, and their exact time derivatives), what an
 /// external LTCA co-simulation would stream.
 fn ltca_stream_csv(dir: &Path) -> PathBuf {
@@ -156,9 +156,9 @@ fn ltca_stream_csv(dir: &Path) -> PathBuf {
     let mesh = &model.spec().meshes[0];
     let d = Descriptor::load(Path::new(SAMPLE)).unwrap();
     let ex = Excitation::from_descriptor(mesh, &d).unwrap();
-    let omega = 3000.0 * std::f64::consts::PI / 30.0;
+    let omega = 300.0 * std::f64::consts::PI / 30.0;
     let mut text = String::from("time,gr_te_ext,gr_km_ext,d_te,d_km\n");
-    for n in 0..=3200 {
+    for n in 0..=4000 {
         let t = n as f64 * 6.25e-6;
         let a = MeshArg::kinematic(
             t,
