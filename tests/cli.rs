@@ -272,3 +272,69 @@ fn montecarlo_with_variations_from_a_file_matches_the_command_line_form() {
         "{err}"
     );
 }
+
+#[test]
+fn package_ships_an_excitation_descriptor_and_refuses_a_malformed_one() {
+    let dir = scratch("package-excitation");
+    let sample = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/examples/data/spur_23x67_synthetic.json"
+    );
+    // the cdylib cargo built for the tests
+    let lib = Path::new(env!("CARGO_BIN_EXE_gearbox-nvh"))
+        .parent()
+        .unwrap()
+        .join("deps/libgearbox_nvh.so");
+    let out = dir.join("ltca.fmu");
+    let run = tool()
+        .arg("package")
+        .args(["--excitation", sample, "--no-licenses", "-o"])
+        .arg(&out)
+        .arg("--library")
+        .arg(&lib)
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let mut zip = zip::ZipArchive::new(std::fs::File::open(&out).unwrap()).unwrap();
+    let mut text = String::new();
+    std::io::Read::read_to_string(
+        &mut zip.by_name("resources/excitation.json").unwrap(),
+        &mut text,
+    )
+    .unwrap();
+    assert_eq!(text, std::fs::read_to_string(sample).unwrap());
+    let mut doc = String::new();
+    std::io::Read::read_to_string(
+        &mut zip.by_name("documentation/index.html").unwrap(),
+        &mut doc,
+    )
+    .unwrap();
+    assert!(doc.contains("resources/excitation.json") && doc.contains("excitation_source"));
+    // a malformed descriptor: load levels not increasing
+    let mut v = read_json(Path::new(sample));
+    let l0 = v["levels"][0]["load"].clone();
+    v["levels"][1]["load"] = l0;
+    let bad = dir.join("bad.json");
+    std::fs::write(&bad, serde_json::to_string(&v).unwrap()).unwrap();
+    let run = tool()
+        .arg("package")
+        .args(["--no-licenses", "--excitation"])
+        .arg(&bad)
+        .arg("-o")
+        .arg(dir.join("bad.fmu"))
+        .arg("--library")
+        .arg(&lib)
+        .output()
+        .unwrap();
+    assert_eq!(run.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(
+        err.contains("bad.json") && err.contains("levels[1].load"),
+        "{err}"
+    );
+    assert!(!dir.join("bad.fmu").exists());
+}
