@@ -171,3 +171,18 @@ def test_streamed_te_matches_the_internal_table_within_the_interpolation_error(l
     # zero-order hold converges slowly at the stiffness jumps (1.4 here)
     assert errs[(1.25e-5, True)] < 0.5 * errs[(2.5e-5, True)]
     assert errs[(1.25e-5, False)] < errs[(2.5e-5, False)]
+
+
+def test_example_fmpy_ltca_spectrum_runs(tmp_path):
+    """Smoke test of examples/fmpy_ltca_spectrum.py (short run)."""
+    import importlib.util
+    cli, lib = os.environ.get("GNVH_CLI"), os.environ.get("GNVH_LIBRARY")
+    if not cli or not lib:
+        pytest.skip("GNVH_CLI/GNVH_LIBRARY not set: run through tests/python_masters.rs")
+    path = pathlib.Path(__file__).resolve().parents[2] / "examples" / "fmpy_ltca_spectrum.py"
+    spec = importlib.util.spec_from_file_location("fmpy_ltca_spectrum", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    out = tmp_path / "spectrum.png"
+    assert mod.main(["--t-end", "0.12", "--out", str(out), "--cli", cli, "--library", lib]) == 0
+    assert out.stat().st_size > 10000
