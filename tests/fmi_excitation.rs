@@ -315,3 +315,44 @@ fn fmu_state_with_a_descriptor_round_trips() {
     assert_eq!(bits(&g.outputs()), bits(&want));
     let _ = Path::new(SAMPLE);
 }
+
+#[test]
+fn a_csv_descriptor_is_packaged_as_excitation_csv_and_used() {
+    let csv = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/examples/data/spur_23x67_synthetic.csv"
+    );
+    let model = gearbox_nvh::model::Model::benchmark();
+    let (name, bytes) =
+        gearbox_nvh::fmi::package::check_excitation(&model, Path::new(csv)).unwrap();
+    assert_eq!(name, "excitation.csv");
+    let res = tmp("csv").join("resources");
+    std::fs::create_dir_all(&res).unwrap();
+    std::fs::write(res.join("model.json"), gearbox_nvh::model::BENCHMARK_JSON).unwrap();
+    std::fs::write(res.join(name), bytes).unwrap();
+    let api = Api::load();
+    let loc = format!("file://{}", percent(res.to_str().unwrap()));
+    let f = Fmu::with(&api, "c", &benchmark_guid(), Some(&loc)).unwrap();
+    assert_eq!(f.set1("op_speed", 3000.0), OK);
+    f.init();
+    let packaged = run(&f, 40);
+    let named = run(
+        &started(&api, |g| {
+            assert_eq!(set_str(g, "gr_excitation_file", csv), OK);
+        }),
+        40,
+    );
+    assert_eq!(packaged, named);
+    assert_ne!(packaged, run(&started(&api, |_| {}), 40));
+    // the packager refuses a descriptor for another gear pair
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(SAMPLE).unwrap()).unwrap();
+    v["gear_teeth"] = 68.into();
+    if let Some(t) = v.get_mut("tooth") {
+        t["gear_errors"] = serde_json::json!([]);
+    }
+    let other = tmp("other").join("other.json");
+    std::fs::write(&other, serde_json::to_string(&v).unwrap()).unwrap();
+    let err = gearbox_nvh::fmi::package::check_excitation(&model, &other).unwrap_err();
+    assert!(err.contains("23/68"), "{err}");
+}
