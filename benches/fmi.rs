@@ -29,7 +29,7 @@ fn instantiate() -> Inst {
     instantiate_with(&[])
 }
 
-/// Instantiate the default model with some Real parameters set before initialization.
+/// Instantiate the default model with some parameters set before initialization.
 fn instantiate_with(params: &[(&str, f64)]) -> Inst {
     let m = Model::benchmark();
     let t = VariableTable::new(&m);
@@ -45,8 +45,13 @@ fn instantiate_with(params: &[(&str, f64)]) -> Inst {
         unsafe { fmi2Instantiate(c"bench".as_ptr(), 1, g.as_ptr(), std::ptr::null(), cb, 0, 0) };
     assert!(!c.is_null());
     for (name, v) in params {
-        let vr = t.by_name(name).unwrap().vr;
-        assert_eq!(unsafe { fmi2SetReal(c, &vr, 1, v) }, 0, "{name}");
+        let var = t.by_name(name).unwrap();
+        let status = if var.ty == VarType::Integer {
+            unsafe { fmi2SetInteger(c, &var.vr, 1, &(*v as i32)) }
+        } else {
+            unsafe { fmi2SetReal(c, &var.vr, 1, v) }
+        };
+        assert_eq!(status, 0, "{name}");
     }
     unsafe {
         assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), 0);
@@ -117,30 +122,91 @@ fn rhs_ns() -> Option<f64> {
     Some(t.elapsed().as_secs_f64() / n as f64 * 1e9)
 }
 
-fn real_time_factor(params: &[(&str, f64)], label: &str) {
+/// Displacements of the four coordinates at every 1e-4 s over `n` steps, from the library
+/// with the given options (the accuracy reference).
+fn library_run(o: &SolverOptions, n: usize) -> Vec<[f64; 4]> {
+    let m = Model::benchmark();
+    let mut sim = Simulator::new(&m, o).unwrap();
+    (1..=n)
+        .map(|k| {
+            sim.advance_to(k as f64 * 1e-4).unwrap();
+            let y = sim.state();
+            [y[0], y[1], y[2], y[3]]
+        })
+        .collect()
+}
+
+/// Worst displacement difference over the run, as a fraction of each coordinate's peak.
+fn worst_error(run: &[[f64; 4]], reference: &[[f64; 4]]) -> f64 {
+    let mut worst: f64 = 0.0;
+    for c in 0..4 {
+        let peak = reference.iter().map(|x| x[c].abs()).fold(0.0, f64::max);
+        for (a, b) in run.iter().zip(reference) {
+            worst = worst.max((a[c] - b[c]).abs() / peak);
+        }
+    }
+    worst
+}
+
+/// Real-time factor of `fmi2DoStep` with every output read after each step, and the accuracy
+/// of the displacements it produced against `reference`.
+fn real_time_factor(params: &[(&str, f64)], label: &str, reference: &[[f64; 4]]) -> f64 {
     let mut f = instantiate_with(params);
     let h = 1e-4;
-    let n = 10_000; // 1 s of simulated time
+    let n = reference.len();
+    let t = VariableTable::new(&Model::benchmark());
+    let ix: Vec<usize> = ["gr_pinion_u", "gr_gear_u", "hsg_seat_u", "hsg_panel_u"]
+        .iter()
+        .map(|name| {
+            let vr = t.by_name(name).unwrap().vr;
+            f.real_out.iter().position(|&v| v == vr).unwrap()
+        })
+        .collect();
+    let mut u = vec![[0.0; 4]; n];
     let t0 = Instant::now();
-    for k in 0..n {
+    for (k, uk) in u.iter_mut().enumerate() {
         f.step(k as f64 * h, h);
+        *uk = [f.r[ix[0]], f.r[ix[1]], f.r[ix[2]], f.r[ix[3]]];
     }
     let wall = t0.elapsed().as_secs_f64();
     let simulated = n as f64 * h;
     let rtf = simulated / wall;
     println!(
-        "fmi2DoStep, default model, 3000 rpm, h = 1e-4 s, {label}: {simulated} s simulated in {wall:.3} s wall = {rtf:.1}x faster than real time ({}; target >= 50x)",
+        "fmi2DoStep, default model, 3000 rpm, h = 1e-4 s, {label}: {simulated} s simulated in {wall:.3} s wall = {rtf:.1}x faster than real time ({}; target >= 50x); worst displacement error {:.1e} of the peak",
         if rtf >= 50.0 { "meets" } else { "BELOW" },
+        worst_error(&u, reference),
     );
+    rtf
 }
 
 fn main() {
-    // 1. real-time factor, at the model's solver defaults and with looser controls
-    real_time_factor(&[], "solver defaults");
+    // 1. real-time factor and accuracy against DOP853 at rtol 1e-11 (1 s simulated)
+    let n = 10_000;
+    let tight = SolverOptions {
+        rtol: 1e-11,
+        atol: 1e-18,
+        max_step: 5e-6,
+        ..SolverOptions::default()
+    };
+    let reference = library_run(&tight, n);
+    let explicit = real_time_factor(
+        &[],
+        "solver defaults (DOP853, rtol 1e-8, max step 1e-5 s)",
+        &reference,
+    );
     real_time_factor(
         &[("sol_max_step", 1e-4), ("sol_rtol", 1e-6)],
-        "sol_max_step = 1e-4, sol_rtol = 1e-6",
+        "DOP853, sol_max_step = 1e-4, sol_rtol = 1e-6",
+        &reference,
     );
+    for max_step in [2.5e-5, 5e-5, 1e-4] {
+        let rtf = real_time_factor(
+            &[("sol_method", 2.0), ("sol_max_step", max_step)],
+            &format!("exponential (sol_method = 2), sol_max_step = {max_step:e}"),
+            &reference,
+        );
+        println!("  ratio to DOP853 at the defaults: {:.1}", rtf / explicit);
+    }
 
     // 2. fixed cost of a step that does almost no work, through the FMU and directly
     let mut f = instantiate();

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="GearboxNVH" guid="{caf3d2d2-60c3-1c36-e041-784175c893bb}" description="Seed paper benchmark (section 9, table 10): pinion, gear, housing seat and radiating panel on the line of action." author="GearboxNVH" version="0.1.0" license="MIT OR Apache-2.0" generationTool="GearboxNVH 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="GearboxNVH" guid="{a27d88da-70a0-7608-c2c2-39d9cfb8f2f1}" description="Seed paper benchmark (section 9, table 10): pinion, gear, housing seat and radiating panel on the line of action." author="GearboxNVH" version="0.1.0" license="MIT OR Apache-2.0" generationTool="GearboxNVH 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="GearboxNVH" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rpm">
@@ -108,8 +108,8 @@
     <SimpleType name="EventCount" description="number of contact changes">
       <Integer min="0"/>
     </SimpleType>
-    <SimpleType name="SolverMethod" description="0 explicit Runge-Kutta pair, 1 A-stable implicit method">
-      <Integer min="0" max="1"/>
+    <SimpleType name="SolverMethod" description="0 explicit Runge-Kutta pair, 1 A-stable implicit method, 2 exponential integrator">
+      <Integer min="0" max="2"/>
     </SimpleType>
     <SimpleType name="ExcitationSource" description="-1 automatic, 0 Fourier series, 1 descriptor table, 2 streamed inputs">
       <Integer min="-1" max="2"/>
@@ -138,7 +138,7 @@
     <ScalarVariable name="gr_km_ext" valueReference="4" description="mesh stiffness streamed by the master" causality="input" variability="continuous">
       <Real declaredType="TranslationalStiffness" unit="N/m" start="1.2e9"/>
     </ScalarVariable>
-    <ScalarVariable name="sol_method" valueReference="5" description="transient method: 0 explicit DOP853, 1 implicit TR-BDF2" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="sol_method" valueReference="5" description="transient method: 0 explicit DOP853, 1 implicit TR-BDF2, 2 exponential (linear models)" causality="parameter" variability="fixed" initial="exact">
       <Integer declaredType="SolverMethod" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="sol_rtol" valueReference="6" description="relative tolerance of the transient solver" causality="parameter" variability="fixed" initial="exact">

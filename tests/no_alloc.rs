@@ -106,4 +106,10 @@ fn advance_to_allocates_nothing() {
             );
         }
     }
+    // The exponential method (linear models): its propagators are built in the warm-up.
+    let n = count(&linear, Method::Exponential, None);
+    assert_eq!(
+        n, 0,
+        "linear Exponential: {n} allocations inside the stepping loop"
+    );
 }

@@ -20,6 +20,8 @@ pub enum MethodArg {
     Explicit,
     /// TR-BDF2, L-stable, for stiff models.
     Implicit,
+    /// Exponential integrator, exact for the structure (linear time-invariant models only).
+    Exponential,
 }
 
 #[derive(Args)]
@@ -151,6 +153,7 @@ fn solver_options(a: &SimulateArgs, model: &gearbox_nvh::model::Model) -> Solver
         o.method = match m {
             MethodArg::Explicit => Method::Explicit,
             MethodArg::Implicit => Method::Implicit,
+            MethodArg::Exponential => Method::Exponential,
         };
     }
     o.rtol = a.rtol.unwrap_or(o.rtol);

@@ -269,9 +269,9 @@ fn write(model: &Model, table: &VariableTable, guid: &str) -> String {
         ("EventCount", "number of contact changes", "0", None),
         (
             "SolverMethod",
-            "0 explicit Runge-Kutta pair, 1 A-stable implicit method",
+            "0 explicit Runge-Kutta pair, 1 A-stable implicit method, 2 exponential integrator",
             "0",
-            Some("1"),
+            Some("2"),
         ),
         (
             "ExcitationSource",

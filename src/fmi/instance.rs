@@ -712,7 +712,7 @@ impl Instance {
                 }
                 if let Binding::Solver(f) = var.binding {
                     let ok = match f {
-                        SolverField::Method => v == 0.0 || v == 1.0,
+                        SolverField::Method => v == 0.0 || v == 1.0 || v == 2.0,
                         _ => v > 0.0,
                     };
                     if !ok {
@@ -721,7 +721,7 @@ impl Instance {
                             var.name,
                             var.vr,
                             if f == SolverField::Method {
-                                "0 or 1"
+                                "0, 1 or 2"
                             } else {
                                 "> 0"
                             }
@@ -748,11 +748,7 @@ impl Instance {
                     SolverField::Atol => self.d.options.atol = v,
                     SolverField::MaxStep => self.d.options.max_step = v,
                     SolverField::Method => {
-                        self.d.options.method = if v == 1.0 {
-                            Method::Implicit
-                        } else {
-                            Method::Explicit
-                        }
+                        self.d.options.method = Method::from_code(v as i64).unwrap_or_default()
                     }
                 }
                 self.d.dirty = true;
@@ -1151,11 +1147,9 @@ impl Instance {
                 max_step: r.f64()?,
                 ..SolverOptions::default()
             };
-            options.method = match r.u32()? {
-                0 => Method::Explicit,
-                1 => Method::Implicit,
-                m => return Err(format!("bad method {m}")),
-            };
+            let code = r.u32()?;
+            options.method =
+                Method::from_code(i64::from(code)).ok_or_else(|| format!("bad method {code}"))?;
             let rtol_set_by_master = r.u8()? != 0;
             let start_time = r.f64()?;
             let has_stop = r.u8()? != 0;

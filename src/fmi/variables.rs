@@ -229,7 +229,7 @@ impl VariableTable {
                 },
                 unit: if method { "" } else { p.unit },
                 min: method.then_some(0.0),
-                max: method.then_some(1.0),
+                max: method.then_some(2.0),
                 binding: Binding::Param(p.target),
             });
         }
@@ -263,7 +263,7 @@ impl VariableTable {
             push(Variable {
             vr: 0,
             name: "sol_method".into(),
-            description: "integration method: 0 explicit embedded Runge-Kutta pair, 1 A-stable implicit method (stiff models)".into(),
+            description: "integration method: 0 explicit embedded Runge-Kutta pair, 1 A-stable implicit method (stiff models), 2 exponential integrator (linear time-invariant models)".into(),
             causality: Causality::Parameter,
             variability: Variability::Fixed,
             initial: Some(Initial::Exact),
@@ -272,7 +272,7 @@ impl VariableTable {
             start: Some(method_code(&o) as f64),
             start_string: None,
             min: Some(0.0),
-            max: Some(1.0),
+            max: Some(2.0),
             binding: Binding::Solver(SolverField::Method),
         });
         }
@@ -377,10 +377,7 @@ impl VariableTable {
 }
 
 pub fn method_code(o: &SolverOptions) -> i32 {
-    match o.method {
-        crate::transient::Method::Explicit => 0,
-        crate::transient::Method::Implicit => 1,
-    }
+    o.method.code()
 }
 
 #[cfg(test)]

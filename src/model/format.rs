@@ -261,6 +261,8 @@ pub enum SolverMethod {
     Explicit,
     /// L-stable TR-BDF2 (Newton, finite-difference Jacobian) for stiff models.
     Implicit,
+    /// Exponential integrator, exact for the structure, for linear time-invariant models.
+    Exponential,
 }
 
 /// Transient solver controls (FMU parameters `sol_method`, `sol_rtol`, `sol_atol`,

@@ -180,7 +180,8 @@ fn solver_parameters(out: &mut Vec<Parameter>) {
     out.push(p(
         "sol_method".into(),
         "1",
-        "transient method: 0 explicit DOP853, 1 implicit TR-BDF2".into(),
+        "transient method: 0 explicit DOP853, 1 implicit TR-BDF2, 2 exponential (linear models)"
+            .into(),
         Target::SolverMethod,
     ));
     out.push(p(
@@ -346,6 +347,7 @@ pub fn get(model: &ModelFile, target: Target) -> f64 {
         Target::SolverMethod => match model.solver.method {
             SolverMethod::Explicit => 0.0,
             SolverMethod::Implicit => 1.0,
+            SolverMethod::Exponential => 2.0,
         },
         Target::SolverRtol => model.solver.rtol,
         Target::SolverAtol => model.solver.atol,
@@ -402,10 +404,12 @@ pub fn set(model: &mut ModelFile, target: Target, v: f64) {
         Target::MeshLoad => model.operating.mesh_load = v,
         Target::DriveTorque => model.operating.drive_torque = v,
         Target::LoadTorque => model.operating.load_torque = v,
-        // Any value other than 1 selects the default explicit method.
+        // Any value other than 1 or 2 selects the default explicit method.
         Target::SolverMethod => {
             model.solver.method = if v == 1.0 {
                 SolverMethod::Implicit
+            } else if v == 2.0 {
+                SolverMethod::Exponential
             } else {
                 SolverMethod::Explicit
             }

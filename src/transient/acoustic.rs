@@ -25,7 +25,11 @@ const FLOOR_P2: f64 = P_REF * P_REF * 1e-10;
 #[derive(Debug, Clone, PartialEq)]
 struct Receiver {
     r: f64,
+    inv_r: f64,
     delay: f64,
+    /// The delay on the grid: `delay = (lag - frac) * DT`, `lag` whole samples.
+    lag: usize,
+    frac: f64,
     p2_fast: f64,
     sum_p2: f64,
     count: u64,
@@ -41,6 +45,10 @@ pub struct Acoustics {
     /// Grid origin and number of samples written.
     t0: f64,
     written: u64,
+    /// Ring index of the newest sample (`(written - 1) % capacity`).
+    head: usize,
+    /// The mesh period count at which the next steady window may close (above `period_grid`).
+    next_period: f64,
     /// Source at the last processed time.
     t_last: f64,
     s_last: f64,
@@ -68,13 +76,20 @@ impl Acoustics {
                     .collect(),
                 a.receivers
                     .iter()
-                    .map(|r| Receiver {
-                        r: r.distance,
-                        delay: r.distance / a.sound_speed,
-                        p2_fast: 0.0,
-                        sum_p2: 0.0,
-                        count: 0,
-                        steady_p2: 0.0,
+                    .map(|r| {
+                        let delay = r.distance / a.sound_speed;
+                        let d = delay / DT;
+                        Receiver {
+                            r: r.distance,
+                            inv_r: 1.0 / r.distance,
+                            delay,
+                            lag: d.ceil() as usize,
+                            frac: d.ceil() - d,
+                            p2_fast: 0.0,
+                            sum_p2: 0.0,
+                            count: 0,
+                            steady_p2: 0.0,
+                        }
                     })
                     .collect::<Vec<_>>(),
             ),
@@ -92,6 +107,8 @@ impl Acoustics {
             ring: vec![0.0; cap],
             t0: 0.0,
             written: 0,
+            head: 0,
+            next_period: 1.0,
             t_last: 0.0,
             s_last: 0.0,
             seg_t: 0.0,
@@ -113,6 +130,8 @@ impl Acoustics {
         self.ring.fill(0.0);
         self.t0 = t;
         self.written = 0;
+        self.head = 0;
+        self.next_period = period.floor() + 1.0;
         self.t_last = t;
         self.s_last = s;
         self.seg_t = t;
@@ -173,19 +192,26 @@ impl Acoustics {
         }
         let (t0, s0, sv0, p0) = (self.seg_t, self.seg_s, self.seg_sv, self.period_last);
         let h = t1 - t0;
+        let inv_h = if h > 0.0 { 1.0 / h } else { 0.0 };
+        let c = hermite_rate(h, s0, sv0, s1, sv1);
         loop {
             let tk = self.t0 + self.written as f64 * DT;
             if tk > t1 {
                 break;
             }
             let (value, w) = if h > 0.0 {
-                let th = ((tk - t0) / h).clamp(0.0, 1.0);
-                (hermite_rate(th, h, s0, sv0, s1, sv1), th)
+                let th = ((tk - t0) * inv_h).clamp(0.0, 1.0);
+                (c[0] + th * (c[1] + th * c[2]), th)
             } else {
                 (s1, 1.0)
             };
-            let cap = self.ring.len() as u64;
-            self.ring[(self.written % cap) as usize] = value;
+            if self.written > 0 {
+                self.head += 1;
+                if self.head == self.ring.len() {
+                    self.head = 0;
+                }
+            }
+            self.ring[self.head] = value;
             self.written += 1;
             self.t_last = tk;
             self.s_last = value;
@@ -205,11 +231,37 @@ impl Acoustics {
         self.seg_s = s;
     }
 
+    /// Source `delay` before the newest grid sample `tk` (ring arithmetic: this runs at
+    /// 400 kHz of simulated time).
+    #[inline]
+    fn delayed(&self, j: usize, tk: f64) -> f64 {
+        let r = &self.receivers[j];
+        if r.lag == 0 {
+            return self.source_at(tk - r.delay);
+        }
+        if (self.written as usize) <= r.lag {
+            return 0.0;
+        }
+        let cap = self.ring.len();
+        let i = if self.head >= r.lag {
+            self.head - r.lag
+        } else {
+            self.head + cap - r.lag
+        };
+        let a = self.ring[i];
+        let b = self.ring[if i + 1 == cap { 0 } else { i + 1 }];
+        a + r.frac * (b - a)
+    }
+
     fn levels(&mut self, tk: f64, period: f64) {
-        let new_period = period.floor() != self.period_grid.floor();
+        // Whole mesh periods counted up (or down when the speed is negative).
+        let new_period = period >= self.next_period || period < self.next_period - 1.0;
+        if new_period {
+            self.next_period = period.floor() + 1.0;
+        }
         self.period_grid = period;
         for j in 0..self.receivers.len() {
-            let p = self.source_at(tk - self.receivers[j].delay) / self.receivers[j].r;
+            let p = self.delayed(j, tk) * self.receivers[j].inv_r;
             let ff = self.fast_factor;
             let r = &mut self.receivers[j];
             r.p2_fast += ff * (p * p - r.p2_fast);
@@ -268,6 +320,13 @@ impl Acoustics {
         self.seg_sv = rd.f64()?;
         self.period_last = rd.f64()?;
         self.period_grid = rd.f64()?;
+        self.next_period = self.period_grid.floor() + 1.0;
+        let cap = self.ring.len() as u64;
+        self.head = if cap == 0 {
+            0
+        } else {
+            (self.written.max(1) - 1).checked_rem(cap).unwrap_or(0) as usize
+        };
         for r in &mut self.receivers {
             r.p2_fast = rd.f64()?;
             r.sum_p2 = rd.f64()?;
@@ -278,13 +337,13 @@ impl Acoustics {
     }
 }
 
-/// Time derivative at fraction `th` of the cubic Hermite interpolant of a quantity with values
-/// `v0`, `v1` and rates `r0`, `r1` at the ends of a step of length `h`.
+/// Time derivative, as `c0 + c1 th + c2 th^2` in the fraction `th` of the step, of the cubic
+/// Hermite interpolant of a quantity with values `v0`, `v1` and rates `r0`, `r1` at the ends of
+/// a step of length `h`.
 #[inline]
-fn hermite_rate(th: f64, h: f64, r0: f64, v0: f64, r1: f64, v1: f64) -> f64 {
-    (6.0 * th * th - 6.0 * th) * (v0 - v1) / h
-        + (3.0 * th * th - 4.0 * th + 1.0) * r0
-        + (3.0 * th * th - 2.0 * th) * r1
+fn hermite_rate(h: f64, r0: f64, v0: f64, r1: f64, v1: f64) -> [f64; 3] {
+    let d = if h > 0.0 { 6.0 * (v0 - v1) / h } else { 0.0 };
+    [r0, -d - 4.0 * r0 - 2.0 * r1, d + 3.0 * (r0 + r1)]
 }
 
 fn level(p2: f64) -> f64 {
@@ -303,7 +362,8 @@ mod tests {
         let r = |t: f64| 3.0 * t * t - 2.0;
         for th in [0.0, 0.3, 0.77, 1.0] {
             let t = a + th * (b - a);
-            let got = hermite_rate(th, b - a, r(a), v(a), r(b), v(b));
+            let c = hermite_rate(b - a, r(a), v(a), r(b), v(b));
+            let got = c[0] + th * (c[1] + th * c[2]);
             assert!((got - r(t)).abs() < 1e-13, "{got} vs {}", r(t));
         }
     }

@@ -61,6 +61,11 @@ impl Excitation {
         }
     }
 
+    /// Whether `k_m` is the constant mean stiffness (descriptor tables are taken as varying).
+    pub fn constant_stiffness(&self) -> bool {
+        matches!(self, Excitation::Fourier(f) if f.km.is_empty())
+    }
+
     #[inline]
     pub fn has_tooth(&self) -> bool {
         matches!(self, Excitation::Descriptor(d) if !d.tooth.is_empty())

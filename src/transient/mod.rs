@@ -26,6 +26,7 @@ pub mod system;
 use crate::model::format::{Drive, SolverMethod};
 use crate::model::Model;
 use acoustic::Acoustics;
+use integrator::exponential::{self, Exponential};
 use integrator::{Attempt, Controller, Stepper};
 use state_io::{Reader, Writer};
 use std::fmt;
@@ -102,6 +103,31 @@ pub enum Method {
     Explicit,
     /// A-stable (L-stable) implicit TR-BDF2 for stiff models; cubic Hermite dense output.
     Implicit,
+    /// Exponential integrator for linear time-invariant models (no backlash, constant mesh
+    /// stiffness, linear bearings, speed-driven): the structure's dynamics is exact, the
+    /// excitation is sampled at three Gauss nodes per step of `max_step` (sixth order);
+    /// `rtol`/`atol` are not used. Refused for other models.
+    Exponential,
+}
+
+impl Method {
+    /// The FMU parameter `sol_method`'s value.
+    pub fn code(self) -> i32 {
+        match self {
+            Method::Explicit => 0,
+            Method::Implicit => 1,
+            Method::Exponential => 2,
+        }
+    }
+
+    pub fn from_code(code: i64) -> Option<Method> {
+        match code {
+            0 => Some(Method::Explicit),
+            1 => Some(Method::Implicit),
+            2 => Some(Method::Exponential),
+            _ => None,
+        }
+    }
 }
 
 /// Solver controls. `rtol` in (0, 0.1); `atol` > 0 on displacements in m (rotations count
@@ -134,6 +160,7 @@ impl SolverOptions {
             method: match s.method {
                 SolverMethod::Explicit => Method::Explicit,
                 SolverMethod::Implicit => Method::Implicit,
+                SolverMethod::Exponential => Method::Exponential,
             },
             rtol: s.rtol,
             atol: s.atol,
@@ -177,6 +204,11 @@ pub struct Simulator {
     options: SolverOptions,
     sys: System,
     stepper: Stepper,
+    /// Propagators of the exponential method (its steps bypass `stepper`, which keeps `f0`).
+    expo: Option<Box<Exponential>>,
+    /// Exponential method: excitation at the Gauss nodes and its monomial coefficients.
+    w_nodes: Vec<f64>,
+    w_coef: Vec<f64>,
     ctrl: Controller,
     t: f64,
     y: Vec<f64>,
@@ -388,7 +420,20 @@ impl Simulator {
         let nroots = sys.roots.len();
         let nmodes = sys.mode.len();
         let stepper = Stepper::new(options.method, &sys);
+        let expo = match options.method {
+            Method::Exponential => {
+                let (a, b) = sys.linear_form().map_err(|why| SimError {
+                    time: 0.0,
+                    reason: format!("the exponential method needs a linear model: {why}"),
+                })?;
+                Some(Box::new(Exponential::new(a, b)))
+            }
+            _ => None,
+        };
         let mut s = Simulator {
+            expo,
+            w_nodes: vec![0.0; exponential::QF * sys.meshes.len()],
+            w_coef: vec![0.0; exponential::QF * sys.meshes.len()],
             model: model.clone(),
             options: options.clone(),
             stepper,
@@ -463,11 +508,15 @@ impl Simulator {
     /// theta_p = anchor + exact integral of the speed polynomial since it was set.
     fn pin_theta(&mut self) {
         if let Some(it) = self.sys.layout.theta {
-            let s = &self.sys.inputs.speed;
-            let dt = self.t - s.t0;
-            let turns = dt * (s.v + dt * (0.5 * s.d1 + dt * s.d2 / 6.0));
-            self.y[it] = self.theta_anchor + turns * (std::f64::consts::PI / 30.0);
+            self.y[it] = self.theta_at(self.t);
         }
+    }
+
+    fn theta_at(&self, t: f64) -> f64 {
+        let s = &self.sys.inputs.speed;
+        let dt = t - s.t0;
+        let turns = dt * (s.v + dt * (0.5 * s.d1 + dt * s.d2 / 6.0));
+        self.theta_anchor + turns * (std::f64::consts::PI / 30.0)
     }
 
     /// Recompute `f(t, y)` and the root values after a change of inputs or modes.
@@ -815,6 +864,11 @@ impl Simulator {
         if !self.f0_valid {
             self.refresh();
         }
+        if self.expo.is_some() {
+            self.advance_exponential(t_end);
+            self.fill_outputs();
+            return Ok(());
+        }
         let span = t_end - self.t;
         let max_steps = 1_000_000 + 100 * (span / self.options.max_step).ceil() as u64;
         let mut steps = 0u64;
@@ -827,6 +881,90 @@ impl Simulator {
         }
         self.fill_outputs();
         Ok(())
+    }
+
+    /// Exponential method: equal steps of at most `max_step` that end exactly at `t_end`.
+    fn advance_exponential(&mut self, t_end: f64) {
+        let span = t_end - self.t;
+        if span <= 0.0 {
+            return;
+        }
+        let m = (span / self.options.max_step * (1.0 - 1e-9))
+            .ceil()
+            .max(1.0);
+        let h = span / m;
+        if let Some(e) = self.expo.as_mut() {
+            e.prepare(h);
+        }
+        let t_start = self.t;
+        for k in 1..=m as u64 {
+            let t1 = if k == m as u64 {
+                t_end
+            } else {
+                t_start + k as f64 * h
+            };
+            self.exponential_step(t1);
+        }
+    }
+
+    /// One exponential step from `self.t` to `t1` (the propagators are prepared).
+    fn exponential_step(&mut self, t1: f64) {
+        let Some(ex) = self.expo.take() else { return };
+        let (t0, h) = (self.t, t1 - self.t);
+        let (n, nm, acc) = (self.sys.n(), ex.meshes(), self.sys.layout.acc);
+        // Excitation at the nodes: a zero structure state carrying theta_p.
+        self.y_ev.fill(0.0);
+        for (i, c) in exponential::FORCING_NODES.iter().enumerate() {
+            let ti = t0 + c * h;
+            if let Some(it) = self.sys.layout.theta {
+                self.y_ev[it] = self.theta_at(ti);
+            }
+            for j in 0..nm {
+                self.w_nodes[i * nm + j] = self.sys.mesh_excitation(j, ti, &self.y_ev);
+            }
+        }
+        ex.coefficients(&self.w_nodes, &mut self.w_coef);
+        // Work integrals: Gauss quadrature of the powers at the node states.
+        let mut work = [0.0; system::N_WORK];
+        for (i, (c, wt)) in exponential::NODES
+            .iter()
+            .zip(exponential::WEIGHTS)
+            .enumerate()
+        {
+            let ti = t0 + c * h;
+            ex.apply(i, &self.y[..2 * n], &self.w_coef, &mut self.y_ev);
+            if let Some(it) = self.sys.layout.theta {
+                self.y_ev[it] = self.theta_at(ti);
+            }
+            self.sys.rhs(ti, &self.y_ev, &mut self.f_ev);
+            for (w, p) in work.iter_mut().zip(&self.f_ev[acc..]) {
+                *w += wt * h * p;
+            }
+            // The receiver source is interpolated between the node states too.
+            let src = self.acoustics.source(&self.f_ev[n..]);
+            let sv = self.acoustics.source(&self.y_ev[n..2 * n]);
+            let period = self.period(ti, &self.y_ev);
+            self.acoustics.advance(ti, src, sv, period);
+        }
+        ex.apply(
+            exponential::Q,
+            &self.y[..2 * n],
+            &self.w_coef,
+            &mut self.y_ev,
+        );
+        self.expo = Some(ex);
+        self.y[..2 * n].copy_from_slice(&self.y_ev[..2 * n]);
+        for (y, w) in self.y[acc..].iter_mut().zip(work) {
+            *y += w;
+        }
+        self.t = t1;
+        self.pin_theta();
+        self.stats.steps += 1;
+        self.sys.rhs(t1, &self.y, self.stepper.f0_mut());
+        let src = self.acoustics.source(&self.stepper.f0()[n..]);
+        let sv = self.acoustics.source(&self.y[n..2 * n]);
+        let period = self.period(self.t, &self.y);
+        self.acoustics.advance(self.t, src, sv, period);
     }
 
     /// One attempted step towards `t_end` (accepted, rejected, or cut at an event).
@@ -1048,10 +1186,7 @@ impl Simulator {
         w.buf.extend_from_slice(state_io::MAGIC);
         w.buf.extend_from_slice(&state_io::VERSION.to_le_bytes());
         w.u64(fingerprint(&self.model));
-        w.u64(match self.options.method {
-            Method::Explicit => 0,
-            Method::Implicit => 1,
-        });
+        w.u64(self.options.method.code() as u64);
         w.f64(self.options.rtol);
         w.f64(self.options.atol);
         w.f64(self.options.max_step);
@@ -1090,6 +1225,7 @@ impl Simulator {
         }
         w.u64(u64::from(self.stalled));
         w.f64(self.theta_anchor);
+        w.f64(self.expo.as_ref().map_or(f64::NAN, |e| e.step_length()));
         self.acoustics.write(&mut w);
         w.buf
     }
@@ -1120,11 +1256,11 @@ impl Simulator {
         if r.u64()? != fingerprint(&self.model) {
             return Err("the state belongs to a different model or parameter set".into());
         }
-        let method = match r.u64()? {
-            0 => Method::Explicit,
-            1 => Method::Implicit,
-            m => return Err(format!("unknown method code {m}")),
-        };
+        let code = r.u64()?;
+        let method = i64::try_from(code)
+            .ok()
+            .and_then(Method::from_code)
+            .ok_or_else(|| format!("unknown method code {code}"))?;
         let options = SolverOptions {
             method,
             rtol: r.f64()?,
@@ -1190,6 +1326,12 @@ impl Simulator {
         };
         s.stalled = r.u64()? as u32;
         s.theta_anchor = r.f64()?;
+        let h = r.f64()?;
+        if let Some(e) = s.expo.as_mut() {
+            if h > 0.0 && h.is_finite() {
+                e.set_step_length(h);
+            }
+        }
         s.acoustics.read(&mut r)?;
         if !r.finished() {
             return Err("trailing bytes after the state".into());

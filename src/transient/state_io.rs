@@ -1,7 +1,7 @@
 //! The explicit, versioned byte format of a simulator state (little-endian, no raw memory).
 
 pub const MAGIC: &[u8; 4] = b"GNVH";
-pub const VERSION: u16 = 3;
+pub const VERSION: u16 = 4;
 
 #[derive(Debug, Default)]
 pub struct Writer {

@@ -11,6 +11,7 @@ use super::excitation::Excitation;
 use super::inputs::Signal;
 use crate::model::format::{CoordinateKind, Drive, StiffnessSource};
 use crate::model::Model;
+use nalgebra::DMatrix;
 use std::f64::consts::PI;
 
 /// Offsets of the work integrals after `acc` in the state.
@@ -673,6 +674,57 @@ impl System {
         } else {
             self.bearing_force(j, y).0
         }
+    }
+
+    /// `A` (`2n x 2n`) and `B` (`2n x meshes`) of `x' = A x + B w` when the model is linear
+    /// and time-invariant: speed-driven, no backlash, constant mesh stiffness, linear bearings.
+    /// Otherwise the reason it is not.
+    pub fn linear_form(&self) -> Result<(DMatrix<f64>, DMatrix<f64>), String> {
+        if self.torque.is_some() {
+            return Err("the model is torque-driven (the mesh phase is a state)".into());
+        }
+        for m in &self.meshes {
+            if m.backlash != 0.0 {
+                return Err(format!("mesh '{}' has backlash", m.name));
+            }
+            if m.km_external || !m.exc.constant_stiffness() {
+                return Err(format!("mesh '{}' has a time-varying stiffness", m.name));
+            }
+        }
+        if let Some(b) = self.bearings.iter().find(|b| !b.linear) {
+            return Err(format!(
+                "bearing '{}' has a clearance or a Hertzian law",
+                b.name
+            ));
+        }
+        let n = self.layout.n;
+        let mut a = DMatrix::zeros(2 * n, 2 * n);
+        let mut b = DMatrix::zeros(2 * n, self.meshes.len());
+        for i in 0..n {
+            a[(i, n + i)] = 1.0;
+            for j in 0..n {
+                a[(n + i, j)] = -self.minv[i] * self.k_s[i * n + j];
+                a[(n + i, n + j)] = -self.minv[i] * self.c_s[i * n + j];
+            }
+        }
+        for (jm, m) in self.meshes.iter().enumerate() {
+            for &(i, gi) in &m.g {
+                b[(n + i, jm)] = self.minv[i] * gi;
+                for &(j, gj) in &m.g {
+                    a[(n + i, j)] -= self.minv[i] * m.k_mean * gi * gj;
+                    a[(n + i, n + j)] -= self.minv[i] * m.c_m * gi * gj;
+                }
+            }
+        }
+        Ok((a, b))
+    }
+
+    /// Excitation `w = F_ext + k_m e + c_m e'` of mesh `j` at time `t`: the mesh force law
+    /// evaluated at zero deflection. `y0` is a zero state except for theta_p.
+    #[inline]
+    pub fn mesh_excitation(&self, j: usize, t: f64, y0: &[f64]) -> f64 {
+        let s = self.mesh_state_in(j, t, y0, 1, false);
+        s.fext - s.raw
     }
 
     /// Static equilibrium under the mean mesh load with every mesh at its mean stiffness on the

@@ -3,6 +3,7 @@
 //! step start.
 
 pub mod dop853;
+pub mod exponential;
 pub mod implicit;
 
 use super::system::System;
@@ -29,7 +30,8 @@ impl Stepper {
     pub fn new(method: Method, sys: &System) -> Stepper {
         let l = &sys.layout;
         match method {
-            Method::Explicit => Stepper::Dop853(dop853::Dop853::new(l.len)),
+            // The exponential method has its own driver; it keeps `f0` here.
+            Method::Explicit | Method::Exponential => Stepper::Dop853(dop853::Dop853::new(l.len)),
             Method::Implicit => Stepper::TrBdf2(implicit::TrBdf2::new(l.len, l.n_err)),
         }
     }
