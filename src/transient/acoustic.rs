@@ -19,6 +19,8 @@ use std::f64::consts::PI;
 pub const DT: f64 = 2.5e-6;
 pub const TAU_FAST: f64 = 0.125;
 pub const STEADY_WINDOW: f64 = 0.02;
+/// `STEADY_WINDOW` in grid samples.
+const WINDOW_SAMPLES: u64 = 8000;
 /// Levels report at least this (no sound yet): -100 dB re 20 uPa.
 const FLOOR_P2: f64 = P_REF * P_REF * 1e-10;
 
@@ -78,12 +80,13 @@ impl Acoustics {
                     .iter()
                     .map(|r| {
                         let delay = r.distance / a.sound_speed;
+                        // At least one sample: distances are positive.
                         let d = delay / DT;
                         Receiver {
                             r: r.distance,
                             inv_r: 1.0 / r.distance,
                             delay,
-                            lag: d.ceil() as usize,
+                            lag: (d.ceil() as usize).max(1),
                             frac: d.ceil() - d,
                             p2_fast: 0.0,
                             sum_p2: 0.0,
@@ -193,30 +196,57 @@ impl Acoustics {
         let (t0, s0, sv0, p0) = (self.seg_t, self.seg_s, self.seg_sv, self.period_last);
         let h = t1 - t0;
         let inv_h = if h > 0.0 { 1.0 / h } else { 0.0 };
-        let c = hermite_rate(h, s0, sv0, s1, sv1);
+        let c = if h > 0.0 {
+            hermite_rate(h, s0, sv0, s1, sv1)
+        } else {
+            [s1, 0.0, 0.0]
+        };
+        // This runs at 400 kHz of simulated time: the loop keeps its state in locals.
+        let (grid0, cap) = (self.t0, self.ring.len());
+        let (mut head, mut written) = (self.head, self.written);
+        let mut next_period = self.next_period;
+        let ff = self.fast_factor;
+        let ring = &mut self.ring[..];
         loop {
-            let tk = self.t0 + self.written as f64 * DT;
+            let tk = grid0 + written as f64 * DT;
             if tk > t1 {
                 break;
             }
-            let (value, w) = if h > 0.0 {
-                let th = ((tk - t0) * inv_h).clamp(0.0, 1.0);
-                (c[0] + th * (c[1] + th * c[2]), th)
+            let th = if h > 0.0 {
+                ((tk - t0) * inv_h).clamp(0.0, 1.0)
             } else {
-                (s1, 1.0)
+                1.0
             };
-            if self.written > 0 {
-                self.head += 1;
-                if self.head == self.ring.len() {
-                    self.head = 0;
+            if written > 0 {
+                head += 1;
+                if head == cap {
+                    head = 0;
                 }
             }
-            self.ring[self.head] = value;
-            self.written += 1;
-            self.t_last = tk;
-            self.s_last = value;
-            self.levels(tk, p0 + w * (period1 - p0));
+            ring[head] = c[0] + th * (c[1] + th * c[2]);
+            written += 1;
+            // Whole mesh periods counted up (or down when the speed is negative).
+            let period = p0 + th * (period1 - p0);
+            let new_period = period >= next_period || period < next_period - 1.0;
+            if new_period {
+                next_period = period.floor() + 1.0;
+            }
+            for r in self.receivers.iter_mut() {
+                let p = delayed(ring, head, written, r) * r.inv_r;
+                r.p2_fast += ff * (p * p - r.p2_fast);
+                r.sum_p2 += p * p;
+                r.count += 1;
+                if new_period && r.count >= WINDOW_SAMPLES {
+                    r.steady_p2 = r.sum_p2 / r.count as f64;
+                    r.sum_p2 = 0.0;
+                    r.count = 0;
+                }
+            }
+            self.period_grid = period;
         }
+        self.head = head;
+        self.written = written;
+        self.next_period = next_period;
         self.t_last = t1;
         self.s_last = s1;
         self.seg_t = t1;
@@ -229,51 +259,6 @@ impl Acoustics {
     pub fn jump(&mut self, s: f64) {
         self.s_last = s;
         self.seg_s = s;
-    }
-
-    /// Source `delay` before the newest grid sample `tk` (ring arithmetic: this runs at
-    /// 400 kHz of simulated time).
-    #[inline]
-    fn delayed(&self, j: usize, tk: f64) -> f64 {
-        let r = &self.receivers[j];
-        if r.lag == 0 {
-            return self.source_at(tk - r.delay);
-        }
-        if (self.written as usize) <= r.lag {
-            return 0.0;
-        }
-        let cap = self.ring.len();
-        let i = if self.head >= r.lag {
-            self.head - r.lag
-        } else {
-            self.head + cap - r.lag
-        };
-        let a = self.ring[i];
-        let b = self.ring[if i + 1 == cap { 0 } else { i + 1 }];
-        a + r.frac * (b - a)
-    }
-
-    fn levels(&mut self, tk: f64, period: f64) {
-        // Whole mesh periods counted up (or down when the speed is negative).
-        let new_period = period >= self.next_period || period < self.next_period - 1.0;
-        if new_period {
-            self.next_period = period.floor() + 1.0;
-        }
-        self.period_grid = period;
-        for j in 0..self.receivers.len() {
-            let p = self.delayed(j, tk) * self.receivers[j].inv_r;
-            let ff = self.fast_factor;
-            let r = &mut self.receivers[j];
-            r.p2_fast += ff * (p * p - r.p2_fast);
-            r.sum_p2 += p * p;
-            r.count += 1;
-            let long = r.count as f64 * DT >= STEADY_WINDOW;
-            if new_period && long {
-                r.steady_p2 = r.sum_p2 / r.count as f64;
-                r.sum_p2 = 0.0;
-                r.count = 0;
-            }
-        }
     }
 
     /// Pressure at receiver `k` at time `t` (the current time).
@@ -344,6 +329,24 @@ impl Acoustics {
 fn hermite_rate(h: f64, r0: f64, v0: f64, r1: f64, v1: f64) -> [f64; 3] {
     let d = if h > 0.0 { 6.0 * (v0 - v1) / h } else { 0.0 };
     [r0, -d - 4.0 * r0 - 2.0 * r1, d + 3.0 * (r0 + r1)]
+}
+
+/// Source `delay` before the newest grid sample (at ring index `head`, `written` samples so
+/// far): linear between the two grid samples around it, 0 before the start.
+#[inline(always)]
+fn delayed(ring: &[f64], head: usize, written: u64, r: &Receiver) -> f64 {
+    if written <= r.lag as u64 {
+        return 0.0;
+    }
+    let cap = ring.len();
+    let i = if head >= r.lag {
+        head - r.lag
+    } else {
+        head + cap - r.lag
+    };
+    let a = ring[i];
+    let b = ring[if i + 1 == cap { 0 } else { i + 1 }];
+    a + r.frac * (b - a)
 }
 
 fn level(p2: f64) -> f64 {

@@ -206,9 +206,12 @@ pub struct Simulator {
     stepper: Stepper,
     /// Propagators of the exponential method (its steps bypass `stepper`, which keeps `f0`).
     expo: Option<Box<Exponential>>,
-    /// Exponential method: excitation at the Gauss nodes and its monomial coefficients.
+    /// Exponential method: excitation at the Gauss nodes; the step start and the monomial
+    /// coefficients of the excitation.
     w_nodes: Vec<f64>,
-    w_coef: Vec<f64>,
+    w_z: Vec<f64>,
+    /// Exponential method: each mesh at zero deflection at each node.
+    node_exc: Vec<system::MeshRest>,
     ctrl: Controller,
     t: f64,
     y: Vec<f64>,
@@ -432,8 +435,9 @@ impl Simulator {
         };
         let mut s = Simulator {
             expo,
-            w_nodes: vec![0.0; exponential::QF * sys.meshes.len()],
-            w_coef: vec![0.0; exponential::QF * sys.meshes.len()],
+            w_nodes: vec![0.0; exponential::Q * sys.meshes.len()],
+            node_exc: vec![system::MeshRest::default(); exponential::Q * sys.meshes.len()],
+            w_z: vec![0.0; 2 * sys.n() + exponential::Q * sys.meshes.len()],
             model: model.clone(),
             options: options.clone(),
             stepper,
@@ -457,6 +461,10 @@ impl Simulator {
             theta_anchor: 0.0,
             sys,
         };
+        if let Some(e) = s.expo.as_mut() {
+            let ac = &s.acoustics;
+            e.set_output(|a| ac.source(a));
+        }
         s.start_from_static_state();
         Ok(s)
     }
@@ -515,7 +523,7 @@ impl Simulator {
     fn theta_at(&self, t: f64) -> f64 {
         let s = &self.sys.inputs.speed;
         let dt = t - s.t0;
-        let turns = dt * (s.v + dt * (0.5 * s.d1 + dt * s.d2 / 6.0));
+        let turns = dt * (s.v + dt * (0.5 * s.d1 + dt * s.d2 * (1.0 / 6.0)));
         self.theta_anchor + turns * (std::f64::consts::PI / 30.0)
     }
 
@@ -914,17 +922,20 @@ impl Simulator {
         let (n, nm, acc) = (self.sys.n(), ex.meshes(), self.sys.layout.acc);
         // Excitation at the nodes: a zero structure state carrying theta_p.
         self.y_ev.fill(0.0);
-        for (i, c) in exponential::FORCING_NODES.iter().enumerate() {
+        for (i, c) in exponential::NODES.iter().enumerate() {
             let ti = t0 + c * h;
             if let Some(it) = self.sys.layout.theta {
                 self.y_ev[it] = self.theta_at(ti);
             }
             for j in 0..nm {
-                self.w_nodes[i * nm + j] = self.sys.mesh_excitation(j, ti, &self.y_ev);
+                let s = self.sys.mesh_at_rest(j, ti, &self.y_ev);
+                self.node_exc[i * nm + j] = s;
+                self.w_nodes[i * nm + j] = s.w;
             }
         }
-        ex.coefficients(&self.w_nodes, &mut self.w_coef);
-        // Work integrals: Gauss quadrature of the powers at the node states.
+        self.w_z[..2 * n].copy_from_slice(&self.y[..2 * n]);
+        ex.coefficients(&self.w_nodes, &mut self.w_z[2 * n..]);
+        // Work integrals (Gauss quadrature of the powers) and receiver source at the nodes.
         let mut work = [0.0; system::N_WORK];
         for (i, (c, wt)) in exponential::NODES
             .iter()
@@ -932,26 +943,19 @@ impl Simulator {
             .enumerate()
         {
             let ti = t0 + c * h;
-            ex.apply(i, &self.y[..2 * n], &self.w_coef, &mut self.y_ev);
-            if let Some(it) = self.sys.layout.theta {
-                self.y_ev[it] = self.theta_at(ti);
-            }
-            self.sys.rhs(ti, &self.y_ev, &mut self.f_ev);
-            for (w, p) in work.iter_mut().zip(&self.f_ev[acc..]) {
+            ex.apply(i, &self.w_z, &mut self.y_ev);
+            let exc = &self.node_exc[i * nm..(i + 1) * nm];
+            let p = self.sys.linear_powers(&self.y_ev, exc);
+            for (w, p) in work.iter_mut().zip(p) {
                 *w += wt * h * p;
             }
-            // The receiver source is interpolated between the node states too.
-            let src = self.acoustics.source(&self.f_ev[n..]);
+            let w = self.w_nodes[i * nm..(i + 1) * nm].iter().copied();
+            let src = ex.output(&self.y_ev[..2 * n], w);
             let sv = self.acoustics.source(&self.y_ev[n..2 * n]);
-            let period = self.period(ti, &self.y_ev);
+            let period = self.period_at(ti);
             self.acoustics.advance(ti, src, sv, period);
         }
-        ex.apply(
-            exponential::Q,
-            &self.y[..2 * n],
-            &self.w_coef,
-            &mut self.y_ev,
-        );
+        ex.apply(exponential::Q, &self.w_z, &mut self.y_ev);
         self.expo = Some(ex);
         self.y[..2 * n].copy_from_slice(&self.y_ev[..2 * n]);
         for (y, w) in self.y[acc..].iter_mut().zip(work) {
@@ -965,6 +969,14 @@ impl Simulator {
         let sv = self.acoustics.source(&self.y[n..2 * n]);
         let period = self.period(self.t, &self.y);
         self.acoustics.advance(self.t, src, sv, period);
+    }
+
+    /// First mesh's phase in mesh periods at time `t` of a speed-driven model.
+    fn period_at(&self, t: f64) -> f64 {
+        match self.sys.meshes.first() {
+            Some(m) => m.z_p * self.theta_at(t) * (0.5 / std::f64::consts::PI),
+            None => t * 1000.0,
+        }
     }
 
     /// One attempted step towards `t_end` (accepted, rejected, or cut at an event).

@@ -109,6 +109,17 @@ pub struct MeshState {
     pub contact: i8,
 }
 
+/// A mesh at zero deflection (linear models): `x = -e`, `xd = -de/dt`, the external force,
+/// the stiffness and the excitation `w = F_ext + k_m e + c_m e'`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct MeshRest {
+    pub x: f64,
+    pub xd: f64,
+    pub fext: f64,
+    pub k: f64,
+    pub w: f64,
+}
+
 /// Excitation values of one mesh at one state.
 #[derive(Debug, Clone, Copy)]
 struct MeshExc {
@@ -559,6 +570,27 @@ impl System {
         w[D_MESH] = p_mesh;
     }
 
+    /// The power terms of `rhs` (`dy[acc..]`) for a linear model (see [`Self::linear_form`]),
+    /// with each mesh's excitation given: `exc[j]` is mesh `j` at zero deflection.
+    pub fn linear_powers(&self, y: &[f64], exc: &[MeshRest]) -> [f64; N_WORK] {
+        let n = self.layout.n;
+        let v = &y[n..2 * n];
+        let mut p = [0.0; N_WORK];
+        for (j, s0) in exc.iter().enumerate() {
+            let (delta, delta_d) = self.delta(j, y);
+            let g = delta + s0.x;
+            let fdamp = self.meshes[j].c_m * (delta_d + s0.xd);
+            p[W_EXT] += s0.fext * delta_d;
+            p[W_TE] += s0.k * g * s0.xd;
+            p[D_MESH] += fdamp * delta_d;
+        }
+        for (i, vi) in v.iter().enumerate() {
+            let cr = &self.c_s[i * n..(i + 1) * n];
+            p[D_STRUCT] += vi * cr.iter().zip(v).map(|(c, w)| c * w).sum::<f64>();
+        }
+        p
+    }
+
     /// Root function values; positive means "inside the contact region" of its boundary.
     pub fn eval_roots(&self, t: f64, y: &[f64], out: &mut [f64]) {
         for (r, o) in self.roots.iter().zip(out.iter_mut()) {
@@ -719,12 +751,17 @@ impl System {
         Ok((a, b))
     }
 
-    /// Excitation `w = F_ext + k_m e + c_m e'` of mesh `j` at time `t`: the mesh force law
-    /// evaluated at zero deflection. `y0` is a zero state except for theta_p.
+    /// Mesh `j` at zero deflection at time `t` (`y0` is a zero state except for theta_p).
     #[inline]
-    pub fn mesh_excitation(&self, j: usize, t: f64, y0: &[f64]) -> f64 {
+    pub fn mesh_at_rest(&self, j: usize, t: f64, y0: &[f64]) -> MeshRest {
         let s = self.mesh_state_in(j, t, y0, 1, false);
-        s.fext - s.raw
+        MeshRest {
+            x: s.x,
+            xd: s.xd,
+            fext: s.fext,
+            k: s.k,
+            w: s.fext - s.raw,
+        }
     }
 
     /// Static equilibrium under the mean mesh load with every mesh at its mean stiffness on the

@@ -6,9 +6,9 @@
 //! The homogeneous part is exact (`e^{A h}`, so the step is not limited by the highest mode);
 //! within each step the excitation is the quintic through its values at the six
 //! Gauss-Legendre nodes, and its response is integrated exactly. Because the nodes are Gauss
-//! points, the local error is of order `h^13`, not `h^7`. The work integrals are the 4-point
-//! Gauss quadratures (order 8) of their powers at the states at those nodes, and the receiver
-//! source is interpolated between these states.
+//! points, the local error is of order `h^13`, not `h^7`. The states at the same nodes give
+//! the work integrals (6-point Gauss quadrature of their powers, order 12) and the receiver
+//! source, which is interpolated between them.
 //!
 //! The propagators depend on the step length only. They are cached for one length (kept in the
 //! serialized state, so that a restored state continues bit-identically); computing them (a
@@ -16,9 +16,10 @@
 
 use nalgebra::DMatrix;
 
-/// Gauss-Legendre nodes of the excitation on [0, 1].
-pub const QF: usize = 6;
-pub const FORCING_NODES: [f64; QF] = [
+/// Gauss-Legendre nodes on [0, 1] and their weights: the excitation is sampled there, and the
+/// states there give the work integrals and feed the receiver model.
+pub const Q: usize = 6;
+pub const NODES: [f64; Q] = [
     0.5 - 0.466_234_757_101_576,
     0.5 - 0.330_604_693_233_132_3,
     0.5 - 0.119_309_593_041_598_5,
@@ -26,21 +27,13 @@ pub const FORCING_NODES: [f64; QF] = [
     0.5 + 0.330_604_693_233_132_3,
     0.5 + 0.466_234_757_101_576,
 ];
-
-/// Gauss-Legendre nodes on [0, 1] and weights of the work integrals, where the state is also
-/// handed to the receiver model.
-pub const Q: usize = 4;
-pub const NODES: [f64; Q] = [
-    0.5 - 0.430_568_155_797_026_3,
-    0.5 - 0.169_990_521_792_428_1,
-    0.5 + 0.169_990_521_792_428_1,
-    0.5 + 0.430_568_155_797_026_3,
-];
 pub const WEIGHTS: [f64; Q] = [
-    0.173_927_422_568_726_9,
-    0.326_072_577_431_273_1,
-    0.326_072_577_431_273_1,
-    0.173_927_422_568_726_9,
+    0.085_662_246_189_585_2,
+    0.180_380_786_524_069_3,
+    0.233_956_967_286_345_5,
+    0.233_956_967_286_345_5,
+    0.180_380_786_524_069_3,
+    0.085_662_246_189_585_2,
 ];
 
 /// Propagators of one step length: for each Gauss node and the step end, `e^{A tau}` and the
@@ -54,12 +47,15 @@ pub struct Exponential {
     /// Velocity scale that balances `A` before the matrix exponential, 1/s.
     scale: f64,
     h: f64,
-    /// Nodes `0..Q`, then the step end: `dim x dim`.
-    phi: [Vec<f64>; Q + 1],
-    /// Nodes `0..Q`, then the step end: `dim x QF nm`, columns (monomial, mesh).
-    gam: [Vec<f64>; Q + 1],
-    /// Monomial coefficients from the excitation node values, QF x QF.
-    vinv: [[f64; QF]; QF],
+    /// Nodes `0..Q`, then the step end: `[e^{A tau} | response to the monomials]`, column-major
+    /// `dim x (dim + Q nm)`, applied to `[x0, coefficients]`.
+    prop: [Vec<f64>; Q + 1],
+    /// Monomial coefficients from the excitation node values, Q x Q.
+    vinv: [[f64; Q]; Q],
+    /// A linear functional of the accelerations (the receiver source) as a row on the state
+    /// and on the excitation: `r . x + rw . w`.
+    out_row: Vec<f64>,
+    out_w: Vec<f64>,
 }
 
 impl Exponential {
@@ -82,9 +78,10 @@ impl Exponential {
             b,
             scale: w2.sqrt(),
             h: f64::NAN,
-            phi: std::array::from_fn(|_| vec![0.0; dim * dim]),
-            gam: std::array::from_fn(|_| vec![0.0; dim * QF * nm]),
+            prop: std::array::from_fn(|_| vec![0.0; dim * (dim + Q * nm)]),
             vinv: vandermonde_inverse(),
+            out_row: vec![0.0; dim],
+            out_w: vec![0.0; nm],
         }
     }
 
@@ -109,18 +106,16 @@ impl Exponential {
         }
         self.h = h;
         for (k, c) in NODES.iter().chain(&[1.0]).enumerate() {
-            let (phi, gam) = self.propagator(h, c * h);
-            self.phi[k] = phi;
-            self.gam[k] = gam;
+            self.prop[k] = self.propagator(h, c * h);
         }
     }
 
     /// `exp(M tau)` of the augmented system whose last states generate the monomials of the
     /// step of length `h`; velocities are scaled to balance the matrix.
-    fn propagator(&self, h: f64, tau: f64) -> (Vec<f64>, Vec<f64>) {
+    fn propagator(&self, h: f64, tau: f64) -> Vec<f64> {
         let (dim, nm) = (self.dim, self.nm);
         let n = dim / 2;
-        let big = dim + QF * nm;
+        let big = dim + Q * nm;
         let s = self.scale;
         // Balanced state: positions, velocities / s.
         let sc = |i: usize| if i < n || i >= dim { 1.0 } else { 1.0 / s };
@@ -134,23 +129,19 @@ impl Exponential {
             }
         }
         // v_p' = (p + 1) v_{p+1} / h with v_p(0) = a_p: v_0(s) = sum a_p (s/h)^p.
-        for p in 0..QF - 1 {
+        for p in 0..Q - 1 {
             for j in 0..nm {
                 m[(dim + p * nm + j, dim + (p + 1) * nm + j)] = (p + 1) as f64 * tau / h;
             }
         }
         let e = m.exp();
-        let mut phi = vec![0.0; dim * dim];
-        let mut gam = vec![0.0; dim * QF * nm];
-        for i in 0..dim {
-            for j in 0..dim {
-                phi[i * dim + j] = e[(i, j)] / sc(i) * sc(j);
-            }
-            for j in 0..QF * nm {
-                gam[i * QF * nm + j] = e[(i, dim + j)] / sc(i);
+        let mut prop = vec![0.0; dim * big];
+        for j in 0..big {
+            for i in 0..dim {
+                prop[j * dim + i] = e[(i, j)] / sc(i) * sc(j);
             }
         }
-        (phi, gam)
+        prop
     }
 
     /// Monomial coefficients `[a0 (nm), a1 (nm), ...]` from the excitation at the nodes
@@ -164,18 +155,54 @@ impl Exponential {
         }
     }
 
-    /// State `[q, q']` at node `k` (`0..Q`) or the step end (`k = Q`) from the start `x0`.
+    /// State `[q, q']` at node `k` (`0..Q`) or the step end (`k = Q`) from
+    /// `z = [x0, coefficients]` (column by column: this vectorizes).
     #[inline]
-    pub fn apply(&self, k: usize, x0: &[f64], coef: &[f64], out: &mut [f64]) {
-        let (dim, nc) = (self.dim, QF * self.nm);
-        let (phi, gam) = (&self.phi[k], &self.gam[k]);
-        for (i, o) in out[..dim].iter_mut().enumerate() {
-            let row = &phi[i * dim..(i + 1) * dim];
-            let mut v: f64 = row.iter().zip(x0).map(|(a, b)| a * b).sum();
-            let g = &gam[i * nc..(i + 1) * nc];
-            v += g.iter().zip(coef).map(|(a, b)| a * b).sum::<f64>();
-            *o = v;
+    pub fn apply(&self, k: usize, z: &[f64], out: &mut [f64]) {
+        let p = &self.prop[k];
+        // Fixed sizes keep the accumulator in registers.
+        match self.dim {
+            2 => apply_fixed::<2>(p, z, out),
+            4 => apply_fixed::<4>(p, z, out),
+            6 => apply_fixed::<6>(p, z, out),
+            8 => apply_fixed::<8>(p, z, out),
+            10 => apply_fixed::<10>(p, z, out),
+            12 => apply_fixed::<12>(p, z, out),
+            16 => apply_fixed::<16>(p, z, out),
+            dim => {
+                let out = &mut out[..dim];
+                out.fill(0.0);
+                for (col, &zj) in p.chunks_exact(dim).zip(z) {
+                    for (o, c) in out.iter_mut().zip(col) {
+                        *o += c * zj;
+                    }
+                }
+            }
         }
+    }
+
+    /// Take `f`, a linear functional of the acceleration vector, as the output of
+    /// [`Self::output`].
+    pub fn set_output(&mut self, f: impl Fn(&[f64]) -> f64) {
+        let n = self.dim / 2;
+        let col =
+            |m: &DMatrix<f64>, j: usize| -> Vec<f64> { (n..self.dim).map(|i| m[(i, j)]).collect() };
+        let row: Vec<f64> = (0..self.dim).map(|j| f(&col(&self.a, j))).collect();
+        let w: Vec<f64> = (0..self.nm).map(|j| f(&col(&self.b, j))).collect();
+        self.out_row = row;
+        self.out_w = w;
+    }
+
+    /// The output functional at state `x` under excitation `w` (one value per mesh).
+    #[inline]
+    pub fn output(&self, x: &[f64], w: impl Iterator<Item = f64>) -> f64 {
+        let a: f64 = self.out_row.iter().zip(x).map(|(r, v)| r * v).sum();
+        a + self.out_w.iter().zip(w).map(|(r, v)| r * v).sum::<f64>()
+    }
+
+    /// Length of `z` in [`Self::apply`].
+    pub fn inputs(&self) -> usize {
+        self.dim + Q * self.nm
     }
 
     pub fn meshes(&self) -> usize {
@@ -183,9 +210,20 @@ impl Exponential {
     }
 }
 
+#[inline(always)]
+fn apply_fixed<const D: usize>(prop: &[f64], z: &[f64], out: &mut [f64]) {
+    let mut acc = [0.0; D];
+    for (col, &zj) in prop.chunks_exact(D).zip(z) {
+        for (a, c) in acc.iter_mut().zip(col) {
+            *a += c * zj;
+        }
+    }
+    out[..D].copy_from_slice(&acc);
+}
+
 /// Inverse of the Vandermonde matrix of the excitation nodes: `a = V^-1 [w(c_1), ...]`.
-fn vandermonde_inverse() -> [[f64; QF]; QF] {
-    let v = nalgebra::SMatrix::<f64, QF, QF>::from_fn(|i, p| FORCING_NODES[i].powi(p as i32));
+fn vandermonde_inverse() -> [[f64; Q]; Q] {
+    let v = nalgebra::SMatrix::<f64, Q, Q>::from_fn(|i, p| NODES[i].powi(p as i32));
     let inv = v.try_inverse().unwrap_or_else(nalgebra::SMatrix::zeros);
     std::array::from_fn(|p| std::array::from_fn(|i| inv[(p, i)]))
 }
@@ -205,15 +243,16 @@ mod tests {
         ex.prepare(h);
         let mut x = [0.0, 0.0];
         let mut next = [0.0; 2];
-        let (mut wn, mut coef) = ([0.0; QF], [0.0; QF]);
+        let (mut wn, mut z) = ([0.0; Q], [0.0; 2 + Q]);
         let steps = 500;
         for k in 0..steps {
             let t0 = k as f64 * h;
-            for i in 0..QF {
-                wn[i] = f * (ww * (t0 + FORCING_NODES[i] * h)).cos();
+            for i in 0..Q {
+                wn[i] = f * (ww * (t0 + NODES[i] * h)).cos();
             }
-            ex.coefficients(&wn, &mut coef);
-            ex.apply(Q, &x, &coef, &mut next);
+            z[..2].copy_from_slice(&x);
+            ex.coefficients(&wn, &mut z[2..]);
+            ex.apply(Q, &z, &mut next);
             x = next;
         }
         let t = steps as f64 * h;
@@ -229,12 +268,12 @@ mod tests {
         let b = DMatrix::from_row_slice(2, 1, &[0.0, 1.0]);
         let mut ex = Exponential::new(a, b);
         ex.prepare(1e-4);
-        let phi = ex.phi.clone();
+        let prop = ex.prop.clone();
         ex.prepare(0.3 + 1e-4 - 0.3);
         assert_eq!(ex.step_length(), 1e-4);
-        assert_eq!(ex.phi, phi);
+        assert_eq!(ex.prop, prop);
         ex.prepare(2e-4);
         assert_eq!(ex.step_length(), 2e-4);
-        assert_ne!(ex.phi, phi);
+        assert_ne!(ex.prop, prop);
     }
 }
