@@ -858,3 +858,48 @@ fn contact_events_are_logged_in_the_log_events_category() {
     assert!(log.iter().all(|m| m.category == "logEvents"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `sol_method = 2` (exponential) through the C API: the same panel response as the library's
+/// DOP853 to 1e-8 of its amplitude, and a clear refusal when a parameter makes the model
+/// nonlinear (the instance stays usable once the method is changed back).
+#[test]
+fn exponential_method_runs_linear_models_and_refuses_backlash() {
+    use gearbox_nvh::transient::{Simulator, SolverOptions};
+    let api = Api::load();
+    let sm = vr("sol_method");
+    let f = Fmu::new(&api);
+    assert_eq!(unsafe { (api.set_integer)(f.c, &sm, 1, [2].as_ptr()) }, OK);
+    assert_eq!(f.set1("sol_max_step", 1e-4), OK);
+    f.init();
+    assert_eq!(f.get_int(&[sm]), (OK, vec![2]));
+    let model = gearbox_nvh::model::Model::benchmark();
+    let mut lib = Simulator::new(&model, &SolverOptions::default()).unwrap();
+    let panel = Simulator::output_specs(&model)
+        .iter()
+        .position(|v| v.name == "hsg_panel_u")
+        .unwrap();
+    let mut worst: f64 = 0.0;
+    for k in 0..500 {
+        let t = k as f64 * 1e-4;
+        assert_eq!(f.step(t, 1e-4), OK);
+        lib.advance_to(t + 1e-4).unwrap();
+        worst = worst.max((f.get1("hsg_panel_u") - lib.outputs()[panel]).abs());
+    }
+    assert!(worst < 1e-8 * 1.3914e-7, "worst difference {worst:e} m");
+
+    let g = Fmu::new(&api);
+    assert_eq!(unsafe { (api.set_integer)(g.c, &sm, 1, [2].as_ptr()) }, OK);
+    assert_eq!(g.set1("gr_backlash", 1e-5), OK);
+    assert_eq!(g.setup(0.0), OK);
+    assert_eq!(g.enter(), OK);
+    assert_eq!(g.exit(), ERROR);
+    assert!(
+        g.log
+            .any(|m| m.text.contains("exponential method") && m.text.contains("backlash")),
+        "{:?}",
+        g.log.take()
+    );
+    assert_eq!(unsafe { (api.set_integer)(g.c, &sm, 1, [0].as_ptr()) }, OK);
+    assert_eq!(g.exit(), OK);
+    assert_eq!(g.step(0.0, 1e-4), OK);
+}

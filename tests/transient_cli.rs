@@ -90,3 +90,54 @@ fn bad_ramp_is_refused_with_the_reason() {
         .unwrap();
     assert!(String::from_utf8_lossy(&out.stderr).contains("torque-driven model"));
 }
+
+#[test]
+fn exponential_method_from_the_command_line() {
+    let csv = tmp("expo.csv");
+    let out = bin()
+        .args([
+            "simulate",
+            "--speed",
+            "3000",
+            "--t-end",
+            "0.3",
+            "--dt-out",
+            "1e-4",
+            "--method",
+            "exponential",
+            "--max-step",
+            "1e-4",
+            "--out",
+        ])
+        .arg(&csv)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("hsg_panel_u = 1.391"), "{stdout}");
+    let manifest = std::fs::read_to_string(tmp("expo.csv.manifest.json")).unwrap();
+    assert!(manifest.contains("Exponential"), "{manifest}");
+    // A model with backlash is refused with the reason.
+    let rattle = concat!(env!("CARGO_MANIFEST_DIR"), "/models/torsional_rattle.json");
+    let out = bin()
+        .args([
+            "simulate",
+            rattle,
+            "--t-end",
+            "0.01",
+            "--method",
+            "exponential",
+        ])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("exponential method needs a linear model"),
+        "{err}"
+    );
+}
