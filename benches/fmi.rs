@@ -6,6 +6,10 @@
 //!    time), with every output read after every step as masters do;
 //! 2. the fixed cost of an `fmi2DoStep` that does almost no work (a 1e-12 s step), as a ratio
 //!    to the time of one right-hand-side evaluation of the transient model.
+//!
+//! Each configuration of 1. reports its accuracy against DOP853 at rtol 1e-11 (the exponential
+//! method, `sol_method = 2`, reaches the target at the accuracy of DOP853's defaults). Writes
+//! `bench/FMI_REPORT.md`.
 #![allow(unsafe_code)]
 
 use gearbox_nvh::fmi::description::guid;
@@ -103,7 +107,7 @@ impl Drop for Inst {
 }
 
 /// Time of one right-hand-side evaluation of the default model at its static state, ns.
-fn rhs_ns() -> Option<f64> {
+fn rhs_ns() -> f64 {
     use gearbox_nvh::transient::system::System;
     let m = Model::benchmark();
     let o = gearbox_nvh::fmi::instance::solver_options(&m, &SolverOptions::default());
@@ -119,7 +123,7 @@ fn rhs_ns() -> Option<f64> {
         acc += dy[0];
     }
     assert!(acc.is_finite());
-    Some(t.elapsed().as_secs_f64() / n as f64 * 1e9)
+    t.elapsed().as_secs_f64() / n as f64 * 1e9
 }
 
 /// Displacements of the four coordinates at every 1e-4 s over `n` steps, from the library
@@ -171,12 +175,20 @@ fn real_time_factor(params: &[(&str, f64)], label: &str, reference: &[[f64; 4]])
     let wall = t0.elapsed().as_secs_f64();
     let simulated = n as f64 * h;
     let rtf = simulated / wall;
-    println!(
+    report(format!(
         "fmi2DoStep, default model, 3000 rpm, h = 1e-4 s, {label}: {simulated} s simulated in {wall:.3} s wall = {rtf:.1}x faster than real time ({}; target >= 50x); worst displacement error {:.1e} of the peak",
         if rtf >= 50.0 { "meets" } else { "BELOW" },
         worst_error(&u, reference),
-    );
+    ));
     rtf
+}
+
+/// Lines of the report: printed, and written to `bench/FMI_REPORT.md` at the end.
+static REPORT: std::sync::Mutex<Vec<String>> = std::sync::Mutex::new(Vec::new());
+
+fn report(line: String) {
+    println!("{line}");
+    REPORT.lock().unwrap().push(line);
 }
 
 fn main() {
@@ -205,7 +217,10 @@ fn main() {
             &format!("exponential (sol_method = 2), sol_max_step = {max_step:e}"),
             &reference,
         );
-        println!("  ratio to DOP853 at the defaults: {:.1}", rtf / explicit);
+        report(format!(
+            "  ratio to DOP853 at the defaults in the same run: {:.1}",
+            rtf / explicit
+        ));
     }
 
     // 2. fixed cost of a step that does almost no work, through the FMU and directly
@@ -234,14 +249,30 @@ fn main() {
     }
     let direct = t0.elapsed().as_secs_f64() / n as f64 * 1e9;
     let overhead = per_call - direct;
-    match rhs_ns() {
-        Some(r) => println!(
-            "near-empty step (1e-12 s): fmi2DoStep + fmi2GetReal/Integer of all outputs {per_call:.0} ns = {:.1} RHS evaluations ({r:.0} ns each); Simulator::advance_to alone {direct:.0} ns; FMU overhead {overhead:.0} ns = {:.1} RHS",
-            per_call / r,
-            overhead / r
-        ),
-        None => println!(
-            "near-empty step (1e-12 s): fmi2DoStep + fmi2GetReal/Integer of all outputs {per_call:.0} ns; Simulator::advance_to alone {direct:.0} ns; FMU overhead {overhead:.0} ns (ratio to one RHS evaluation: needs the transient solver's System::rhs)"
-        ),
+    let r = rhs_ns();
+    report(format!(
+        "near-empty step (1e-12 s, DOP853 defaults): fmi2DoStep + fmi2GetReal/Integer of all outputs {per_call:.0} ns = {:.1} RHS evaluations ({r:.0} ns each); Simulator::advance_to alone {direct:.0} ns; FMU overhead {overhead:.0} ns = {:.1} RHS",
+        per_call / r,
+        overhead / r
+    ));
+    write_report();
+}
+
+fn write_report() {
+    let lines = REPORT.lock().unwrap();
+    let mut text = String::from(
+        "# FMU benchmark (`cargo bench --bench fmi`)\n\n\
+         A compiled master (the bench) drives the exported C API in-process: `fmi2DoStep` on the \
+         default model at 3000 rpm, communication step 1e-4 s, every output read after every \
+         step, 1 s simulated. Error: worst displacement difference over the run against the \
+         library's DOP853 at rtol 1e-11, relative to each coordinate's peak. Machine: 2 logical \
+         CPUs shared with other jobs (timings vary by some 30 % between runs).\n\n",
+    );
+    for l in lines.iter() {
+        text.push_str(&format!("- {}\n", l.trim_start()));
+    }
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/bench/FMI_REPORT.md");
+    if let Err(e) = std::fs::write(path, text) {
+        eprintln!("cannot write {path}: {e}");
     }
 }
