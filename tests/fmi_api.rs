@@ -903,3 +903,47 @@ fn exponential_method_runs_linear_models_and_refuses_backlash() {
     assert_eq!(g.exit(), OK);
     assert_eq!(g.step(0.0, 1e-4), OK);
 }
+
+/// A mesh load set in initialization mode defines the static start state, as the same load
+/// in the model file does for the library.
+#[test]
+fn initialization_mode_inputs_define_the_static_start_state() {
+    use gearbox_nvh::transient::{Simulator, SolverOptions};
+    let api = Api::load();
+    let f = Fmu::new(&api);
+    assert_eq!(f.setup(0.0), OK);
+    assert_eq!(f.enter(), OK);
+    assert_eq!(f.set1("op_mesh_load", 2000.0), OK);
+    assert_eq!(f.exit(), OK);
+    let model = gearbox_nvh::model::Model::benchmark();
+    let mut spec = model.spec().clone();
+    spec.operating.mesh_load = 2000.0;
+    let loaded = gearbox_nvh::model::Model::new(spec, "loaded").unwrap();
+    let mut lib = Simulator::new(&loaded, &SolverOptions::default()).unwrap();
+    let names: Vec<String> = Simulator::output_specs(&loaded)
+        .iter()
+        .map(|v| v.name.clone())
+        .collect();
+    let ix = |n: &str| names.iter().position(|m| m == n).unwrap();
+    let dte = lib.outputs()[ix("gr_dte")];
+    assert!(dte.abs() > 1e-7, "a static deflection: {dte:e}");
+    for k in 0..=20 {
+        if k > 0 {
+            let t = (k - 1) as f64 * 1e-4;
+            assert_eq!(f.step(t, 1e-4), OK);
+            lib.advance_to(t + 1e-4).unwrap();
+        }
+        for n in [
+            "gr_dte",
+            "hsg_panel_u",
+            "gr_mesh_force",
+            "sol_energy_residual",
+        ] {
+            let (a, b) = (f.get1(n), lib.outputs()[ix(n)]);
+            assert!(
+                (a - b).abs() <= 1e-12 * b.abs().max(1e-12),
+                "{n} at step {k}: {a:e} vs {b:e}"
+            );
+        }
+    }
+}

@@ -241,3 +241,30 @@ fn serialized_state_continues_bit_identically() {
     }
     assert_eq!(a.to_bytes(), b.to_bytes());
 }
+
+/// A descriptor (varying stiffness) cannot be given to the exponential method: refused with
+/// the reason, and the simulator keeps running on its Fourier series.
+#[test]
+fn a_descriptor_with_varying_stiffness_is_refused() {
+    use gearbox_nvh::excitation::{Descriptor, Excitation};
+    let model = Model::benchmark();
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/examples/data/spur_23x67_synthetic.json"
+    );
+    let d = Descriptor::load(std::path::Path::new(path)).unwrap();
+    let table = Excitation::from_descriptor(&model.spec().meshes[0], &d).unwrap();
+    let mut sim = Simulator::new(&model, &exponential(1e-4)).unwrap();
+    let err = sim.set_mesh_excitation(0, &table).unwrap_err();
+    assert!(
+        err.reason.contains("exponential method") && err.reason.contains("stiffness"),
+        "{}",
+        err.reason
+    );
+    let mut reference = Simulator::new(&model, &exponential(1e-4)).unwrap();
+    for k in 1..=100 {
+        sim.advance_to(k as f64 * 1e-4).unwrap();
+        reference.advance_to(k as f64 * 1e-4).unwrap();
+    }
+    assert_eq!(sim.state(), reference.state());
+}

@@ -428,6 +428,11 @@ impl Instance {
 
     pub fn exit_initialization_mode(&mut self) -> FmiResult {
         self.ensure_sim()?;
+        // Inputs set before now (a mesh load, a streamed TE) define the static start state.
+        if let Some(sim) = self.d.sim.as_mut() {
+            sim.start_from_static_state();
+            self.d.prev_outputs.copy_from_slice(sim.outputs());
+        }
         self.d.state = State::StepComplete;
         self.d.last_successful_time = self.d.start_time;
         Ok(Status::Ok)

@@ -469,7 +469,10 @@ impl Simulator {
         Ok(s)
     }
 
-    fn start_from_static_state(&mut self) {
+    /// Start at the current time from the static equilibrium under the current inputs (mesh
+    /// load, streamed TE; the initial speed of torque-driven models): what a master's inputs
+    /// set in initialization mode ask for. The work integrals and levels restart.
+    pub fn start_from_static_state(&mut self) {
         self.sys.static_state(&mut self.y);
         if let Some((pin, gear)) = self.sys.torque {
             // Rigid rotation at the initial speed: no relative motion in the mesh.
@@ -574,6 +577,7 @@ impl Simulator {
         };
         let explicit_damping = spec_mesh.damping.is_some();
         let e_before = self.sys.energy(self.t, &self.y);
+        let before = self.sys.meshes[mesh].clone();
         let m = &mut self.sys.meshes[mesh];
         m.exc = excitation::Excitation::Descriptor(Box::new(excitation::DescriptorSource {
             source: exc.source.clone(),
@@ -585,6 +589,23 @@ impl Simulator {
                 == crate::model::format::StiffnessSource::External;
         if let (false, Some(c)) = (explicit_damping, exc.mesh_damping) {
             m.c_m = c;
+        }
+        if self.expo.is_some() {
+            // The exponential method's matrices depend on the mesh; it needs a linear one.
+            match self.sys.linear_form() {
+                Ok((a, b)) => {
+                    let mut e = Exponential::new(a, b);
+                    let ac = &self.acoustics;
+                    e.set_output(|a| ac.source(a));
+                    self.expo = Some(Box::new(e));
+                }
+                Err(why) => {
+                    self.sys.meshes[mesh] = before;
+                    return Err(self.error(format!(
+                        "the exponential method needs a linear model: with this excitation {why}"
+                    )));
+                }
+            }
         }
         if self.stats.steps == 0 && self.stats.rejected == 0 {
             self.start_from_static_state();
