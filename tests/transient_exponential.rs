@@ -18,6 +18,21 @@ fn exponential(max_step: f64) -> SolverOptions {
     }
 }
 
+/// Column `c` of a run against the reference run: the worst difference and the reference's
+/// peak.
+fn worst_and_peak<R: AsRef<[f64]>>(run: &[R], reference: &[R], c: usize) -> (f64, f64) {
+    let peak = reference
+        .iter()
+        .map(|x| x.as_ref()[c].abs())
+        .fold(0.0, f64::max);
+    let worst = run
+        .iter()
+        .zip(reference)
+        .map(|(a, b)| (a.as_ref()[c] - b.as_ref()[c]).abs())
+        .fold(0.0, f64::max);
+    (worst, peak)
+}
+
 fn reference() -> SolverOptions {
     SolverOptions {
         rtol: 1e-11,
@@ -87,14 +102,13 @@ fn run_up_agrees_with_a_tight_explicit_reference() {
     };
     let (r, _) = run(&reference());
     let error = |e: &[Vec<f64>]| {
-        let mut worst: f64 = 0.0;
-        for c in [0, 3, 6, 9] {
-            let peak = r.iter().map(|x| x[c].abs()).fold(0.0, f64::max);
-            for (a, b) in e.iter().zip(&r) {
-                worst = worst.max((a[c] - b[c]).abs() / peak);
-            }
-        }
-        worst
+        [0, 3, 6, 9]
+            .map(|c| {
+                let (worst, peak) = worst_and_peak(e, &r, c);
+                worst / peak
+            })
+            .into_iter()
+            .fold(0.0, f64::max)
     };
     let explicit = error(&run(&SolverOptions::default()).0);
     println!("DOP853 at the defaults: worst displacement error {explicit:e} of the peak");
@@ -160,12 +174,7 @@ fn damped_energy_and_acoustic_outputs_agree_with_the_explicit_method() {
     };
     let (e, r) = (run(&exponential(5e-5)), run(&reference()));
     for (c, n) in names.iter().enumerate() {
-        let peak = r.iter().map(|x| x[c].abs()).fold(0.0, f64::max);
-        let worst = e
-            .iter()
-            .zip(&r)
-            .map(|(a, b)| (a[c] - b[c]).abs())
-            .fold(0.0, f64::max);
+        let (worst, peak) = worst_and_peak(&e, &r, c);
         println!(
             "{n}: worst difference {:e} of the peak {peak:e}",
             worst / peak
@@ -267,4 +276,40 @@ fn a_descriptor_with_varying_stiffness_is_refused() {
         reference.advance_to(k as f64 * 1e-4).unwrap();
     }
     assert_eq!(sim.state(), reference.state());
+}
+
+/// Two meshes (each its own excitation column in `B`): against DOP853 at rtol 1e-11.
+#[test]
+fn two_meshes_agree_with_the_explicit_method() {
+    let model = benchmark_with(|v| {
+        let mut m2 = v["meshes"][0].clone();
+        m2["name"] = "gr_stage2".into();
+        m2["pinion"] = serde_json::json!({"coordinate": "hsg_seat", "teeth": 31});
+        m2["gear"] = serde_json::json!({"coordinate": "hsg_panel", "teeth": 40});
+        m2["k_mean"] = 3.0e8.into();
+        m2["excitation"]["force_amp"] = 40.0.into();
+        m2["transmission_error"]["harmonics"][0] = serde_json::json!({"amp": 1e-7, "phase": 0.4});
+        v["meshes"].as_array_mut().unwrap().push(m2);
+    });
+    let run = |o: &SolverOptions| {
+        let mut sim = Simulator::new(&model, o).unwrap();
+        (1..=500)
+            .map(|k| {
+                sim.advance_to(k as f64 * 1e-4).unwrap();
+                sim.state()[..4].to_vec()
+            })
+            .collect::<Vec<_>>()
+    };
+    let (e, r) = (run(&exponential(5e-5)), run(&reference()));
+    for c in 0..4 {
+        let (worst, peak) = worst_and_peak(&e, &r, c);
+        println!(
+            "coordinate {c}: worst {:e} of the peak {peak:e}",
+            worst / peak
+        );
+        assert!(
+            peak > 0.0 && worst < 1e-9 * peak,
+            "coordinate {c}: {worst:e}"
+        );
+    }
 }
