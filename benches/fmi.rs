@@ -113,7 +113,7 @@ fn rhs_ns() -> f64 {
     let o = gearbox_nvh::fmi::instance::solver_options(&m, &SolverOptions::default());
     let sys = System::new(&m, o.rtol, o.atol);
     let mut y = vec![0.0; sys.layout.len];
-    sys.static_state(&mut y);
+    sys.static_state(0.0, &mut y);
     let mut dy = vec![0.0; sys.layout.len];
     let n = 2_000_000;
     let t = Instant::now();

@@ -113,7 +113,7 @@ fn rhs_ns() -> f64 {
     let c = &cases(1.0)[1];
     let sys = System::new(&c.model, 1e-8, ATOL);
     let mut y = vec![0.0; sys.layout.len];
-    sys.static_state(&mut y);
+    sys.static_state(0.0, &mut y);
     let mut dy = vec![0.0; sys.layout.len];
     let n = 1_000_000;
     let mut best = f64::INFINITY;

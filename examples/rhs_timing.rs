@@ -8,7 +8,7 @@ fn main() {
     let model = Model::benchmark();
     let sys = System::new(&model, 1e-8, 1e-14);
     let mut y = vec![0.0; sys.layout.len];
-    sys.static_state(&mut y);
+    sys.static_state(0.0, &mut y);
     let mut dy = vec![0.0; sys.layout.len];
     let mut best = f64::INFINITY;
     for _ in 0..5 {

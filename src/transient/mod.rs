@@ -473,7 +473,7 @@ impl Simulator {
     /// load, streamed TE; the initial speed of torque-driven models): what a master's inputs
     /// set in initialization mode ask for. The work integrals and levels restart.
     pub fn start_from_static_state(&mut self) {
-        self.sys.static_state(&mut self.y);
+        self.sys.static_state(self.t, &mut self.y);
         if let Some((pin, gear)) = self.sys.torque {
             // Rigid rotation at the initial speed: no relative motion in the mesh.
             let n = self.sys.n();

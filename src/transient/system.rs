@@ -764,9 +764,10 @@ impl System {
         }
     }
 
-    /// Static equilibrium under the mean mesh load with every mesh at its mean stiffness on the
-    /// flank the load presses (speed-driven models); zero when singular.
-    pub fn static_state(&self, y: &mut [f64]) {
+    /// Static equilibrium at time `t` under the mesh load with every mesh at its mean stiffness
+    /// and its TE at the start on the flank the load presses (speed-driven models); zero when
+    /// singular.
+    pub fn static_state(&self, t: f64, y: &mut [f64]) {
         let n = self.layout.n;
         y.fill(0.0);
         if self.torque.is_some() || self.meshes.is_empty() {
@@ -774,9 +775,11 @@ impl System {
         }
         let mut k = nalgebra::DMatrix::from_row_slice(n, n, &self.k_s);
         let mut rhs = nalgebra::DVector::zeros(n);
-        let f0 = self.inputs.mesh_load.v;
+        let f0 = self.inputs.mesh_load.value(t);
         for (j, m) in self.meshes.iter().enumerate() {
-            let e0 = m.exc.eval(0.0, if j == 0 { f0 } else { 0.0 }).e + self.inputs.te_ext[j].v;
+            // The TE at the start: periodic part at phase 0, tooth-indexed errors at the start
+            // angles, streamed input.
+            let e0 = self.mesh_e(j, t, y).e;
             let back = j == 0 && f0 < 0.0;
             let offset = e0 - if back { m.backlash } else { 0.0 };
             let load = if j == 0 { f0 } else { 0.0 };

@@ -99,6 +99,24 @@ def test_fmpy_reproduces_the_library_transient(fmu, ref_csv):
         assert err < 1e-6, f"{n}: relative deviation {err:.3e} from the library transient"
 
 
+def test_exponential_method_in_fmpy_matches_the_library_transient(fmu, ref_csv):
+    """sol_method = 2 (exponential, linear models) with one internal step per 1e-4 s
+    communication step: the library's DOP853 reference to 1e-6 and the panel amplitude."""
+    ref = _read_ref(ref_csv)
+    names = ["hsg_panel_u", "gr_dte", "gr_mesh_force", "ac_p"]
+    t_end = float(ref["time"][-1])
+    h = float(ref["time"][1] - ref["time"][0])
+    r = simulate_fmu(fmu, stop_time=t_end, output_interval=h, output=names,
+                     start_values={"op_speed": 3000.0, "sol_method": 2, "sol_max_step": 1e-4})
+    assert len(r) == len(ref)
+    # the receiver source is interpolated between the node states (~4e-6 at this step)
+    tolerance = {"ac_p": 2e-5}
+    for n in names:
+        scale = max(np.max(np.abs(ref[n])), 1e-300)
+        err = np.max(np.abs(r[n] - ref[n])) / scale
+        assert err < tolerance.get(n, 1e-6), f"{n}: relative deviation {err:.3e} from the library transient"
+
+
 def _amplitude(t, y, f):
     """Least-squares amplitude of the component at frequency f (whole periods)."""
     a = np.column_stack([np.cos(2 * np.pi * f * t), np.sin(2 * np.pi * f * t), np.ones_like(t)])
@@ -115,6 +133,12 @@ def test_fmpy_steady_panel_amplitude_at_3000_rpm(fmu):
     n = int(round(periods / f_m / 1e-5))
     amp = _amplitude(r["time"][-n:], r["hsg_panel_u"][-n:], f_m)
     assert amp == pytest.approx(1.3914e-7, rel=5e-4)
+    # the exponential method at a 1e-4 s communication step (one internal step each)
+    r = simulate_fmu(fmu, stop_time=0.3, output_interval=1e-4, output=["hsg_panel_u"],
+                     start_values={"op_speed": 3000.0, "sol_method": 2, "sol_max_step": 1e-4})
+    n = int(round(periods / f_m / 1e-4))
+    e = _amplitude(r["time"][-n:], r["hsg_panel_u"][-n:], f_m)
+    assert e == pytest.approx(amp, rel=1e-6)
 
 
 def test_runup_example_runs(fmu, tmp_path):
