@@ -943,10 +943,12 @@ impl Simulator {
         let (n, nm, acc) = (self.sys.n(), ex.meshes(), self.sys.layout.acc);
         // Excitation at the nodes: a zero structure state carrying theta_p.
         self.y_ev.fill(0.0);
+        let mut theta = [0.0; exponential::Q];
         for (i, c) in exponential::NODES.iter().enumerate() {
             let ti = t0 + c * h;
+            theta[i] = self.theta_at(ti);
             if let Some(it) = self.sys.layout.theta {
-                self.y_ev[it] = self.theta_at(ti);
+                self.y_ev[it] = theta[i];
             }
             for j in 0..nm {
                 let s = self.sys.mesh_at_rest(j, ti, &self.y_ev);
@@ -973,7 +975,10 @@ impl Simulator {
             let w = self.w_nodes[i * nm..(i + 1) * nm].iter().copied();
             let src = ex.output(&self.y_ev[..2 * n], w);
             let sv = self.acoustics.source(&self.y_ev[n..2 * n]);
-            let period = self.period_at(ti);
+            if let Some(it) = self.sys.layout.theta {
+                self.y_ev[it] = theta[i];
+            }
+            let period = self.period(ti, &self.y_ev);
             self.acoustics.advance(ti, src, sv, period);
         }
         ex.apply(exponential::Q, &self.w_z, &mut self.y_ev);
@@ -990,14 +995,6 @@ impl Simulator {
         let sv = self.acoustics.source(&self.y[n..2 * n]);
         let period = self.period(self.t, &self.y);
         self.acoustics.advance(self.t, src, sv, period);
-    }
-
-    /// First mesh's phase in mesh periods at time `t` of a speed-driven model.
-    fn period_at(&self, t: f64) -> f64 {
-        match self.sys.meshes.first() {
-            Some(m) => m.z_p * self.theta_at(t) * (0.5 / std::f64::consts::PI),
-            None => t * 1000.0,
-        }
     }
 
     /// One attempted step towards `t_end` (accepted, rejected, or cut at an event).

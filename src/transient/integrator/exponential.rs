@@ -200,11 +200,6 @@ impl Exponential {
         a + self.out_w.iter().zip(w).map(|(r, v)| r * v).sum::<f64>()
     }
 
-    /// Length of `z` in [`Self::apply`].
-    pub fn inputs(&self) -> usize {
-        self.dim + Q * self.nm
-    }
-
     pub fn meshes(&self) -> usize {
         self.nm
     }
