@@ -255,7 +255,31 @@ fn main() {
         per_call / r,
         overhead / r
     ));
+    varying_steps();
     write_report();
+}
+
+/// The exponential method rebuilds its propagators when the step length changes: the cost per
+/// call when every communication step differs (an adaptive master), next to DOP853.
+fn varying_steps() {
+    for (params, label) in [
+        (&[("sol_method", 2.0), ("sol_max_step", 1e-3)][..], "exponential"),
+        (&[][..], "DOP853 defaults"),
+    ] {
+        let mut f = instantiate_with(params);
+        let (mut t, n) = (0.0, 2000);
+        let t0 = Instant::now();
+        for k in 0..n {
+            let h = 1e-4 * (1.0 + 0.37 * (k % 7) as f64);
+            f.step(t, h);
+            t += h;
+        }
+        let per_call = t0.elapsed().as_secs_f64() / n as f64 * 1e6;
+        report(format!(
+            "communication step changing at every call (seven lengths 1e-4 to 3.2e-4 s in turn), {label}: {per_call:.1} us per fmi2DoStep, {:.1}x faster than real time",
+            t / (per_call * 1e-6 * n as f64)
+        ));
+    }
 }
 
 fn write_report() {
