@@ -263,7 +263,10 @@ fn main() {
 /// call when every communication step differs (an adaptive master), next to DOP853.
 fn varying_steps() {
     for (params, label) in [
-        (&[("sol_method", 2.0), ("sol_max_step", 1e-3)][..], "exponential"),
+        (
+            &[("sol_method", 2.0), ("sol_max_step", 1e-3)][..],
+            "exponential",
+        ),
         (&[][..], "DOP853 defaults"),
     ] {
         let mut f = instantiate_with(params);

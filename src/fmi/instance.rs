@@ -717,7 +717,9 @@ impl Instance {
                 }
                 if let Binding::Solver(f) = var.binding {
                     let ok = match f {
-                        SolverField::Method => v.fract() == 0.0 && Method::from_code(v as i64).is_some(),
+                        SolverField::Method => {
+                            v.fract() == 0.0 && Method::from_code(v as i64).is_some()
+                        }
                         _ => v > 0.0,
                     };
                     if !ok {
