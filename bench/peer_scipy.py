@@ -1,8 +1,8 @@
 """Peer for `cargo bench --bench transient`: the same transient models integrated with SciPy's
 `solve_ivp` (DOP853, terminal events at every contact change, restarted in the new contact mode),
-written independently of the Rust code from MODEL.md section 2.
+written independently of the Rust code from docs/model.md section 2.
 
-Cases (all the benchmark model of MODEL.md section 1, pinion speed in rpm):
+Cases (all the benchmark model of docs/model.md section 1, pinion speed in rpm):
   linear    3000 rpm, 100 N at 1x GMF, no backlash, 0.2 s from rest
   backlash  3000 rpm, F0 = 100 N, 300 N at 1x GMF, backlash 0.1 um, 0.1 s from static equilibrium
   runup     1000 -> 6000 rpm in 2 s (linear ramp), 100 N at 1x GMF, no backlash, from rest
