@@ -7,8 +7,8 @@ cd "$(dirname "$0")/.."
 export PATH="$PWD/.venv/bin:$PATH"
 target_dir="${CARGO_TARGET_DIR:-target}"
 # cargo-zigbuild runs `python -m ziglang` when no `zig` is on PATH.
-cargo zigbuild --release --lib --target x86_64-unknown-linux-gnu.2.17
+cargo zigbuild --release -p gearbox-nvh-fmu --lib --target x86_64-unknown-linux-gnu.2.17
 cargo build --release --bin gearbox-nvh
 "$target_dir/release/gearbox-nvh" package \
-  --library "$target_dir/x86_64-unknown-linux-gnu/release/libgearbox_nvh.so" \
+  --library "$target_dir/x86_64-unknown-linux-gnu/release/libgearbox_nvh_fmu.so" \
   -o target/fmu/GearboxNVH.fmu

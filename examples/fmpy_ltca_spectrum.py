@@ -63,7 +63,7 @@ def main(argv=None):
     ap.add_argument("--dt", type=float, default=2e-5)
     ap.add_argument("--out", default="ltca_spectrum.png")
     ap.add_argument("--cli", help="gearbox-nvh executable (default: $GNVH_CLI or target/release)")
-    ap.add_argument("--library", help="libgearbox_nvh.so to ship (default: the packager's)")
+    ap.add_argument("--library", help="libgearbox_nvh_fmu.so to ship (default: the packager's)")
     a = ap.parse_args(argv)
     import matplotlib
     matplotlib.use("Agg")

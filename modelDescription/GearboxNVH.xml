@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="GearboxNVH" guid="{a27d88da-70a0-7608-c2c2-39d9cfb8f2f1}" description="Seed paper benchmark (section 9, table 10): pinion, gear, housing seat and radiating panel on the line of action." author="GearboxNVH" version="0.1.0" license="MIT OR Apache-2.0" generationTool="GearboxNVH 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="GearboxNVH" guid="{28401010-b17a-aeb2-49b2-0e5e9b486d4e}" description="Seed paper benchmark (section 9, table 10): pinion, gear, housing seat and radiating panel on the line of action." author="GearboxNVH" version="0.1.0" license="MIT OR Apache-2.0" generationTool="GearboxNVH 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="GearboxNVH" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rpm">
@@ -300,7 +300,7 @@
     <ScalarVariable name="sol_diss_mesh" valueReference="58" description="energy dissipated by mesh damping" causality="output" variability="continuous" initial="calculated">
       <Real declaredType="Energy" unit="J"/>
     </ScalarVariable>
-    <ScalarVariable name="sol_energy_residual" valueReference="59" description="energy balance residual (MODEL.md section 2)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="sol_energy_residual" valueReference="59" description="energy balance residual (docs/model.md section 2)" causality="output" variability="continuous" initial="calculated">
       <Real declaredType="Energy" unit="J"/>
     </ScalarVariable>
     <ScalarVariable name="gr_excitation_source" valueReference="60" description="source of the mesh excitation: -1 automatic (the descriptor table when one is present, else Fourier), 0 the Fourier series of the model file, 1 the descriptor table, 2 streamed through the inputs te_ext and km_ext" causality="parameter" variability="fixed" initial="exact">

@@ -1,0 +1,340 @@
+//! The command-line tool as a user runs it: outputs, manifests, exit codes and error messages.
+
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+const IDS: [&str; 33] = [
+    "f1",
+    "f2",
+    "f3",
+    "f4",
+    "zeta1",
+    "zeta2",
+    "zeta3",
+    "zeta4",
+    "u4_1150",
+    "v4_1150",
+    "a4_1150",
+    "spl_3000",
+    "sweep_max_spl",
+    "sweep_max_rpm",
+    "modal_err_2modes_1150",
+    "modal_err_3modes_1150",
+    "modal_err_3modes_2300",
+    "oat_force_lo",
+    "oat_force_hi",
+    "oat_damp_lo",
+    "oat_damp_hi",
+    "oat_k34_lo",
+    "oat_k34_hi",
+    "mc_mean",
+    "mc_median",
+    "mc_sd",
+    "mc_p025",
+    "mc_p975",
+    "rho_k34",
+    "rho_force",
+    "rho_damp",
+    "rho_k23",
+    "rho_k4",
+];
+
+fn tool() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_gearbox-nvh"))
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("gearbox-nvh-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn read_json(p: &Path) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
+}
+
+#[test]
+fn benchmark_json_has_every_row_and_a_manifest() {
+    let dir = scratch("bench");
+    let out = dir.join("bench.json");
+    let run = tool()
+        .args(["benchmark", "--json"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&run.stdout);
+    assert!(stdout.contains("all 33 rows pass"), "{stdout}");
+    let v = read_json(&out);
+    let rows = v["rows"].as_array().unwrap();
+    let ids: Vec<&str> = rows.iter().map(|r| r["id"].as_str().unwrap()).collect();
+    assert_eq!(ids, IDS);
+    for r in rows {
+        for key in ["quantity", "unit", "paper", "computed", "tolerance", "pass"] {
+            assert!(!r[key].is_null(), "row {} lacks {key}", r["id"]);
+        }
+        assert_eq!(r["pass"], true, "{r}");
+    }
+    let m = read_json(&dir.join("bench.json.manifest.json"));
+    assert_eq!(m["status"], "pass");
+    assert_eq!(m["seed"], 2026);
+    assert_eq!(m["crate_version"], env!("CARGO_PKG_VERSION"));
+    assert_eq!(m["model"]["sha256"].as_str().unwrap().len(), 64);
+    assert_eq!(m["model"]["parameters"]["hsg_k34"], 4e8);
+    assert!(m["timestamp"].as_str().unwrap().starts_with("20"));
+}
+
+#[test]
+fn benchmark_fails_with_a_non_zero_exit_code_when_a_row_fails() {
+    let dir = scratch("benchfail");
+    let text = gearbox_nvh::model::BENCHMARK_JSON.replace("\"mass\": 25.0", "\"mass\": 26.0");
+    let model = dir.join("heavy_panel.json");
+    std::fs::write(&model, text).unwrap();
+    let run = tool()
+        .args(["benchmark", "--model"])
+        .arg(&model)
+        .output()
+        .unwrap();
+    assert_eq!(run.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&run.stdout).contains(" NO"));
+    assert!(String::from_utf8_lossy(&run.stderr).contains("outside tolerance"));
+}
+
+#[test]
+fn modes_of_a_model_file() {
+    let dir = scratch("modes");
+    let model = dir.join("m.json");
+    std::fs::write(&model, gearbox_nvh::model::BENCHMARK_JSON).unwrap();
+    let out = dir.join("modes.json");
+    let run = tool()
+        .arg("modes")
+        .arg(&model)
+        .arg("--json")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(run.status.success());
+    assert!(String::from_utf8_lossy(&run.stdout).contains("1163.286"));
+    let v = read_json(&out);
+    assert!((v["frequency_hz"][1].as_f64().unwrap() - 1163.29).abs() < 0.005);
+    let m = read_json(&dir.join("modes.json.manifest.json"));
+    assert_eq!(m["model"]["source"], model.display().to_string());
+}
+
+#[test]
+fn malformed_model_file_is_refused_naming_the_field() {
+    let dir = scratch("bad");
+    let model = dir.join("bad.json");
+    let text = gearbox_nvh::model::BENCHMARK_JSON.replace("\"mass\": 12.0", "\"mass\": -12.0");
+    std::fs::write(&model, text).unwrap();
+    let run = tool().arg("modes").arg(&model).output().unwrap();
+    assert_eq!(run.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(
+        err.contains("bad.json")
+            && err.contains("coordinates[2].mass")
+            && err.contains("greater than zero"),
+        "{err}"
+    );
+}
+
+#[test]
+fn sweep_writes_csv_plot_and_manifest() {
+    let dir = scratch("sweep");
+    let (csv, png) = (dir.join("sweep.csv"), dir.join("sweep.png"));
+    let run = tool()
+        .args([
+            "sweep", "--from", "1000", "--to", "6000", "--order", "1", "--out",
+        ])
+        .arg(&csv)
+        .arg("--plot")
+        .arg(&png)
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    assert!(String::from_utf8_lossy(&run.stdout).contains("maximum: 73.628 dB at 3034.1 rpm"));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert_eq!(text.lines().count(), 502);
+    assert!(text.starts_with("rpm,frequency_hz,u_m,v_m_s,a_m_s2,spl_db"));
+    let bytes = std::fs::read(&png).unwrap();
+    assert_eq!(&bytes[1..4], b"PNG");
+    let m = read_json(&dir.join("sweep.csv.manifest.json"));
+    assert_eq!(m["parameters"]["order"], 1);
+    assert_eq!(m["outputs"].as_array().unwrap().len(), 2);
+}
+
+#[test]
+fn montecarlo_with_variations_on_the_command_line() {
+    let dir = scratch("mc");
+    let (csv, png) = (dir.join("mc.csv"), dir.join("mc.png"));
+    let run = tool()
+        .args([
+            "montecarlo",
+            "--samples",
+            "200",
+            "--seed",
+            "5",
+            "--vary",
+            "k34=hsg_k34:0.08",
+            "--vary",
+            "damping=hsg_alpha+hsg_beta:0.2",
+            "--out",
+        ])
+        .arg(&csv)
+        .arg("--plot")
+        .arg(&png)
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert!(text.starts_with("sample,k34,damping,spl_db"));
+    assert_eq!(text.lines().count(), 201);
+    let m = read_json(&dir.join("mc.csv.manifest.json"));
+    assert_eq!(m["seed"], 5);
+    assert_eq!(
+        m["parameters"]["variations"][1]["parameters"][1],
+        "hsg_beta"
+    );
+}
+
+#[test]
+fn montecarlo_refuses_a_malformed_variation() {
+    let run = tool()
+        .args(["montecarlo", "--vary", "k34=hsg_k34"])
+        .output()
+        .unwrap();
+    assert_eq!(run.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&run.stderr).contains("--vary `k34=hsg_k34`"));
+    let run = tool()
+        .args(["montecarlo", "--vary", "x=hsg_nope:0.1"])
+        .output()
+        .unwrap();
+    assert!(String::from_utf8_lossy(&run.stderr).contains("hsg_nope"));
+}
+
+#[test]
+fn montecarlo_with_variations_from_a_file_matches_the_command_line_form() {
+    let dir = scratch("mcfile");
+    let file = dir.join("vars.json");
+    std::fs::write(
+        &file,
+        r#"[{"name": "k34", "parameters": ["hsg_k34"], "sd": 0.08}]"#,
+    )
+    .unwrap();
+    let from_file = tool()
+        .args(["montecarlo", "--samples", "100", "--variations"])
+        .arg(&file)
+        .output()
+        .unwrap();
+    let from_args = tool()
+        .args([
+            "montecarlo",
+            "--samples",
+            "100",
+            "--vary",
+            "k34=hsg_k34:0.08",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        from_file.status.success(),
+        "{}",
+        String::from_utf8_lossy(&from_file.stderr)
+    );
+    assert_eq!(from_file.stdout, from_args.stdout);
+    std::fs::write(
+        &file,
+        r#"[{"name": "k34", "parameters": ["hsg_k34"], "sdev": 0.08}]"#,
+    )
+    .unwrap();
+    let bad = tool()
+        .args(["montecarlo", "--variations"])
+        .arg(&file)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(
+        err.contains("vars.json") && err.contains("[0]") && err.contains("sdev"),
+        "{err}"
+    );
+}
+
+#[test]
+fn package_ships_an_excitation_descriptor_and_refuses_a_malformed_one() {
+    let dir = scratch("package-excitation");
+    let sample = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/data/spur_23x67_synthetic.json"
+    );
+    // the cdylib cargo built for the tests
+    let lib = Path::new(env!("CARGO_BIN_EXE_gearbox-nvh"))
+        .parent()
+        .unwrap()
+        .join("deps/libgearbox_nvh_fmu.so");
+    let out = dir.join("ltca.fmu");
+    let run = tool()
+        .arg("package")
+        .args(["--excitation", sample, "--no-licenses", "-o"])
+        .arg(&out)
+        .arg("--library")
+        .arg(&lib)
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let mut zip = zip::ZipArchive::new(std::fs::File::open(&out).unwrap()).unwrap();
+    let mut text = String::new();
+    std::io::Read::read_to_string(
+        &mut zip.by_name("resources/excitation.json").unwrap(),
+        &mut text,
+    )
+    .unwrap();
+    assert_eq!(text, std::fs::read_to_string(sample).unwrap());
+    let mut doc = String::new();
+    std::io::Read::read_to_string(
+        &mut zip.by_name("documentation/index.html").unwrap(),
+        &mut doc,
+    )
+    .unwrap();
+    assert!(doc.contains("resources/excitation.json") && doc.contains("excitation_source"));
+    // a malformed descriptor: load levels not increasing
+    let mut v = read_json(Path::new(sample));
+    let l0 = v["levels"][0]["load"].clone();
+    v["levels"][1]["load"] = l0;
+    let bad = dir.join("bad.json");
+    std::fs::write(&bad, serde_json::to_string(&v).unwrap()).unwrap();
+    let run = tool()
+        .arg("package")
+        .args(["--no-licenses", "--excitation"])
+        .arg(&bad)
+        .arg("-o")
+        .arg(dir.join("bad.fmu"))
+        .arg("--library")
+        .arg(&lib)
+        .output()
+        .unwrap();
+    assert_eq!(run.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(
+        err.contains("bad.json") && err.contains("levels[1].load"),
+        "{err}"
+    );
+    assert!(!dir.join("bad.fmu").exists());
+}

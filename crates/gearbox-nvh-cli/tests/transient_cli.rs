@@ -1,0 +1,146 @@
+//! `gearbox-nvh simulate` as a user runs it.
+
+use std::f64::consts::PI;
+use std::path::PathBuf;
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_gearbox-nvh"))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("gnvh-transient-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d.join(name)
+}
+
+#[test]
+fn default_model_at_3000_rpm_gives_the_benchmark_panel_amplitude() {
+    let csv = tmp("run.csv");
+    let out = bin()
+        .args([
+            "simulate", "--speed", "3000", "--t-end", "0.35", "--dt-out", "1e-5", "--out",
+        ])
+        .arg(&csv)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(header[0], "time");
+    for name in [
+        "hsg_panel_u",
+        "hsg_panel_v",
+        "hsg_panel_a",
+        "gr_dte",
+        "gr_mesh_force",
+        "gr_contact",
+        "gr_contact_events",
+        "ac_p",
+        "ac_spl_fast",
+        "sol_energy_residual",
+    ] {
+        assert!(header.contains(&name), "column {name} missing");
+    }
+    let iu = header.iter().position(|&h| h == "hsg_panel_u").unwrap();
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 35_001);
+    // Harmonic amplitude over the last 100 whole mesh periods (1150 Hz) by a DFT at f_m.
+    let w = 2.0 * PI * 1150.0;
+    let t_last = rows.last().unwrap()[0];
+    let tail: Vec<&Vec<f64>> = rows
+        .iter()
+        .filter(|r| r[0] > t_last - 100.0 / 1150.0 + 1e-9)
+        .collect();
+    let (a, b) = tail.iter().fold((0.0, 0.0), |(a, b), r| {
+        (a + r[iu] * (w * r[0]).cos(), b + r[iu] * (w * r[0]).sin())
+    });
+    let amp = 2.0 * (a * a + b * b).sqrt() / tail.len() as f64;
+    assert!(
+        ((amp - 1.3914e-7) / 1.3914e-7).abs() < 5e-4,
+        "panel amplitude {amp:e}"
+    );
+    assert!(std::fs::metadata(tmp("run.csv.manifest.json")).is_ok());
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("hsg_panel_u = 1.391"), "{stdout}");
+}
+
+#[test]
+fn bad_ramp_is_refused_with_the_reason() {
+    let out = bin()
+        .args(["simulate", "--ramp", "1000:6000"])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("--ramp 1000:6000: expected FROM:TO:SECONDS"),
+        "{err}"
+    );
+    let out = bin()
+        .args(["simulate", "--drive-torque", "10"])
+        .output()
+        .unwrap();
+    assert!(String::from_utf8_lossy(&out.stderr).contains("torque-driven model"));
+}
+
+#[test]
+fn exponential_method_from_the_command_line() {
+    let csv = tmp("expo.csv");
+    let out = bin()
+        .args([
+            "simulate",
+            "--speed",
+            "3000",
+            "--t-end",
+            "0.3",
+            "--dt-out",
+            "1e-4",
+            "--method",
+            "exponential",
+            "--max-step",
+            "1e-4",
+            "--out",
+        ])
+        .arg(&csv)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("hsg_panel_u = 1.391"), "{stdout}");
+    let manifest = std::fs::read_to_string(tmp("expo.csv.manifest.json")).unwrap();
+    assert!(manifest.contains("Exponential"), "{manifest}");
+    // A model with backlash is refused with the reason.
+    let rattle = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../models/torsional_rattle.json"
+    );
+    let out = bin()
+        .args([
+            "simulate",
+            rattle,
+            "--t-end",
+            "0.01",
+            "--method",
+            "exponential",
+        ])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("exponential method needs a linear model"),
+        "{err}"
+    );
+}

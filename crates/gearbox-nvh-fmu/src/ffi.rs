@@ -1,0 +1,933 @@
+//! The exported FMI 2.0 Co-Simulation C API: thin shims, and the only `unsafe` code of the crate.
+//!
+//! Every shim: null checks, `catch_unwind`, converts pointers to slices and `&CStr`, calls ONE
+//! safe `Instance` method returning a `Result`, maps it to `fmi2Status` (a panic becomes
+//! `fmi2Fatal` and moves the instance to the Fatal state). Soundness rests on the FMI contract
+//! that the master passes pointers that are valid for the stated lengths and an `fmi2Component`
+//! returned by `fmi2Instantiate` and not yet freed, and does not call one instance from two
+//! threads at the same time.
+//!
+//! No globals, no `thread_local!`, no background threads: the library can be unloaded and
+//! loaded again.
+#![allow(unsafe_code)]
+
+use crate::instance::{FmiError, FmiResult, Instance, LogSink, Status};
+use crate::state::Call;
+use std::ffi::{c_char, c_int, c_void, CStr, CString};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+pub type Fmi2Component = *mut c_void;
+pub type Fmi2FmuState = *mut c_void;
+pub type Fmi2Status = c_int;
+pub type Fmi2Boolean = c_int;
+
+/// `fmi2CallbackLogger`: variadic; we always pass `"%s"` and the message.
+pub type Fmi2Logger = unsafe extern "C" fn(
+    env: *mut c_void,
+    instance_name: *const c_char,
+    status: Fmi2Status,
+    category: *const c_char,
+    message: *const c_char,
+    ...
+);
+
+/// `fmi2CallbackFunctions`.
+#[repr(C)]
+pub struct Fmi2CallbackFunctions {
+    pub logger: Option<Fmi2Logger>,
+    pub allocate_memory: Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>,
+    pub free_memory: Option<unsafe extern "C" fn(*mut c_void)>,
+    pub step_finished: Option<unsafe extern "C" fn(*mut c_void, Fmi2Status)>,
+    pub component_environment: *mut c_void,
+}
+
+/// The master's logger with its `componentEnvironment` and our copy of `instanceName`.
+struct MasterLogger {
+    logger: Option<Fmi2Logger>,
+    env: *mut c_void,
+    name: CString,
+}
+
+fn c_string(s: &str) -> CString {
+    // Interior NULs cannot be passed to C; they are replaced.
+    CString::new(s.replace('\0', " ")).unwrap_or_default()
+}
+
+impl LogSink for MasterLogger {
+    fn log(&self, status: Status, category: &str, message: &str) {
+        let Some(logger) = self.logger else { return };
+        let cat = c_string(category);
+        let msg = c_string(message);
+        // SAFETY: the master guarantees that its logger stays callable with its
+        // componentEnvironment for the instance's lifetime; all strings are NUL-terminated
+        // and live across the call; the format "%s" consumes exactly the one string argument.
+        unsafe {
+            logger(
+                self.env,
+                self.name.as_ptr(),
+                status as Fmi2Status,
+                cat.as_ptr(),
+                c"%s".as_ptr(),
+                msg.as_ptr(),
+            )
+        }
+    }
+}
+
+fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
+    if let Some(s) = p.downcast_ref::<&str>() {
+        s.to_string()
+    } else if let Some(s) = p.downcast_ref::<String>() {
+        s.clone()
+    } else {
+        "unknown panic".into()
+    }
+}
+
+/// Run one call on an instance: state check, panic barrier, status mapping and logging.
+///
+/// # Safety
+/// `c` is null or an instance returned by `fmi2Instantiate` that is not freed and not used by
+/// another thread during the call.
+unsafe fn with_instance(
+    c: Fmi2Component,
+    call: Call,
+    f: impl FnOnce(&mut Instance) -> FmiResult,
+) -> Fmi2Status {
+    if c.is_null() {
+        return Status::Error as Fmi2Status;
+    }
+    // SAFETY: see the function's contract; the reference does not outlive this call.
+    let inst = unsafe { &mut *(c as *mut Instance) };
+    let r = catch_unwind(AssertUnwindSafe(|| {
+        inst.log_call(call);
+        inst.check(call)?;
+        f(inst)
+    }));
+    finish(inst, call, r)
+}
+
+fn finish(inst: &mut Instance, call: Call, r: std::thread::Result<FmiResult>) -> Fmi2Status {
+    match r {
+        Ok(Ok(s)) => s as Fmi2Status,
+        Ok(Err(FmiError { status, message })) => {
+            let _ = catch_unwind(AssertUnwindSafe(|| {
+                inst.log_status(status, &format!("{}: {message}", call.name()))
+            }));
+            status as Fmi2Status
+        }
+        Err(p) => {
+            inst.set_fatal();
+            let text = panic_text(p.as_ref());
+            let _ = catch_unwind(AssertUnwindSafe(|| {
+                inst.log_status(
+                    Status::Fatal,
+                    &format!("{}: internal error (panic): {text}", call.name()),
+                )
+            }));
+            Status::Fatal as Fmi2Status
+        }
+    }
+}
+
+fn null(what: &str) -> FmiError {
+    crate::instance::error(format!("{what} is a null pointer"))
+}
+
+/// A slice from a master's array; `n == 0` accepts a null pointer.
+///
+/// # Safety
+/// Non-null `p` points to `n` valid, aligned `T` that are not written during the call.
+unsafe fn slice<'a, T>(p: *const T, n: usize, what: &str) -> FmiResult<&'a [T]> {
+    if n == 0 {
+        return Ok(&[]);
+    }
+    if p.is_null() {
+        return Err(null(what));
+    }
+    // SAFETY: the caller's contract (FMI: arrays have the length the master passes).
+    Ok(unsafe { std::slice::from_raw_parts(p, n) })
+}
+
+/// # Safety
+/// As `slice`, and nothing else accesses the array during the call.
+unsafe fn slice_mut<'a, T>(p: *mut T, n: usize, what: &str) -> FmiResult<&'a mut [T]> {
+    if n == 0 {
+        return Ok(&mut []);
+    }
+    if p.is_null() {
+        return Err(null(what));
+    }
+    // SAFETY: the caller's contract (FMI: output arrays have the length the master passes).
+    Ok(unsafe { std::slice::from_raw_parts_mut(p, n) })
+}
+
+/// # Safety
+/// Non-null `p` is a NUL-terminated string.
+unsafe fn opt_str<'a>(p: *const c_char) -> Option<&'a str> {
+    if p.is_null() {
+        return None;
+    }
+    // SAFETY: FMI strings are NUL-terminated; the caller's contract.
+    unsafe { CStr::from_ptr(p) }.to_str().ok()
+}
+
+// ----- functions without an instance ----------------------------------------------------------
+
+#[no_mangle]
+pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
+    c"default".as_ptr()
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2GetVersion() -> *const c_char {
+    c"2.0".as_ptr()
+}
+
+/// # Safety
+/// FMI 2.0 contract: strings are NUL-terminated or null; `functions` is null or points to a
+/// valid `fmi2CallbackFunctions` whose logger stays valid for the instance's lifetime.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2Instantiate(
+    instance_name: *const c_char,
+    fmu_type: c_int,
+    guid: *const c_char,
+    resource_location: *const c_char,
+    functions: *const Fmi2CallbackFunctions,
+    _visible: Fmi2Boolean,
+    logging_on: Fmi2Boolean,
+) -> Fmi2Component {
+    let r = catch_unwind(AssertUnwindSafe(|| {
+        if functions.is_null() {
+            return std::ptr::null_mut();
+        }
+        // SAFETY: non-null, points to the master's callback struct (function contract).
+        let f = unsafe { &*functions };
+        // SAFETY: NUL-terminated or null (function contract).
+        let name = unsafe { opt_str(instance_name) };
+        let sink = MasterLogger {
+            logger: f.logger,
+            env: f.component_environment,
+            name: c_string(name.unwrap_or("")),
+        };
+        let fail = |sink: &dyn LogSink, msg: &str| {
+            sink.log(
+                Status::Error,
+                "logStatusError",
+                &format!("fmi2Instantiate: {msg}"),
+            );
+            std::ptr::null_mut()
+        };
+        let Some(name) = name.filter(|n| !n.is_empty()) else {
+            return fail(&sink, "instanceName is null or empty");
+        };
+        if fmu_type != 1 {
+            return fail(&sink, &format!("fmuType {fmu_type}: this FMU supports Co-Simulation (fmi2CoSimulation = 1) only"));
+        }
+        // SAFETY: NUL-terminated or null (function contract).
+        let Some(guid) = (unsafe { opt_str(guid) }) else {
+            return fail(&sink, "fmuGUID is null");
+        };
+        // SAFETY: NUL-terminated or null (function contract).
+        let location = unsafe { opt_str(resource_location) };
+        if location.is_none() && !resource_location.is_null() {
+            return fail(&sink, "fmuResourceLocation is not UTF-8");
+        }
+        match Instance::new(name, guid, location, logging_on != 0, Box::new(sink)) {
+            Ok(inst) => Box::into_raw(Box::new(inst)) as Fmi2Component,
+            Err((sink, msg)) => fail(sink.as_ref(), &msg),
+        }
+    }));
+    r.unwrap_or(std::ptr::null_mut())
+}
+
+/// # Safety
+/// `c` is null or an instance from `fmi2Instantiate`; it must not be used afterwards.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2FreeInstance(c: Fmi2Component) {
+    if c.is_null() {
+        return;
+    }
+    // SAFETY: function contract.
+    let status = unsafe { with_instance(c, Call::FreeInstance, |_| Ok(Status::Ok)) };
+    if status != Status::Ok as Fmi2Status {
+        return;
+    }
+    let _ = catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: `c` came from Box::into_raw in fmi2Instantiate and is freed exactly once here.
+        let inst = unsafe { Box::from_raw(c as *mut Instance) };
+        for &p in &inst.fmu_states {
+            // SAFETY: registered addresses came from Box::into_raw of a Dynamic and were not
+            // freed (fmi2FreeFMUstate removes them from the list).
+            drop(unsafe { Box::from_raw(p as *mut crate::instance::Dynamic) });
+        }
+        drop(inst);
+    }));
+}
+
+// ----- life cycle ----------------------------------------------------------------------------
+
+/// # Safety
+/// FMI contract: `c` from `fmi2Instantiate`; `categories` holds `n` strings.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetDebugLogging(
+    c: Fmi2Component,
+    logging_on: Fmi2Boolean,
+    n: usize,
+    categories: *const *const c_char,
+) -> Fmi2Status {
+    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
+    // given lengths; each pointer is null-checked before use.
+    unsafe {
+        with_instance(c, Call::SetDebugLogging, |inst| {
+            let cats = slice(categories, n, "categories[]")?;
+            let mut names = Vec::with_capacity(n);
+            for &p in cats {
+                names.push(opt_str(p).ok_or_else(|| null("a category"))?);
+            }
+            inst.set_debug_logging(logging_on != 0, &names)
+        })
+    }
+}
+
+/// # Safety
+/// FMI contract: `c` from `fmi2Instantiate`.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetupExperiment(
+    c: Fmi2Component,
+    tolerance_defined: Fmi2Boolean,
+    tolerance: f64,
+    start_time: f64,
+    stop_time_defined: Fmi2Boolean,
+    stop_time: f64,
+) -> Fmi2Status {
+    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
+    // given lengths; each pointer is null-checked before use.
+    unsafe {
+        with_instance(c, Call::SetupExperiment, |inst| {
+            inst.setup_experiment(
+                (tolerance_defined != 0).then_some(tolerance),
+                start_time,
+                (stop_time_defined != 0).then_some(stop_time),
+            )
+        })
+    }
+}
+
+/// # Safety
+/// FMI contract: `c` from `fmi2Instantiate`.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2EnterInitializationMode(c: Fmi2Component) -> Fmi2Status {
+    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
+    // given lengths; each pointer is null-checked before use.
+    unsafe {
+        with_instance(c, Call::EnterInitializationMode, |i| {
+            i.enter_initialization_mode()
+        })
+    }
+}
+
+/// # Safety
+/// FMI contract: `c` from `fmi2Instantiate`.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2ExitInitializationMode(c: Fmi2Component) -> Fmi2Status {
+    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
+    // given lengths; each pointer is null-checked before use.
+    unsafe {
+        with_instance(c, Call::ExitInitializationMode, |i| {
+            i.exit_initialization_mode()
+        })
+    }
+}
+
+/// # Safety
+/// FMI contract: `c` from `fmi2Instantiate`.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2Terminate(c: Fmi2Component) -> Fmi2Status {
+    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
+    // given lengths; each pointer is null-checked before use.
+    unsafe { with_instance(c, Call::Terminate, |i| i.terminate()) }
+}
+
+/// # Safety
+/// FMI contract: `c` from `fmi2Instantiate`.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2Reset(c: Fmi2Component) -> Fmi2Status {
+    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
+    // given lengths; each pointer is null-checked before use.
+    unsafe { with_instance(c, Call::Reset, |i| i.reset()) }
+}
+
+// ----- get and set -----------------------------------------------------------------------------
+
+/// # Safety
+/// FMI contract: `c` from `fmi2Instantiate`; `vr` and `value` hold `nvr` elements.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetReal(
+    c: Fmi2Component,
+    vr: *const u32,
+    nvr: usize,
+    value: *mut f64,
+) -> Fmi2Status {
+    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
+    // given lengths; each pointer is null-checked before use.
+    unsafe {
+        with_instance(c, Call::GetReal, |i| {
+            i.get_real(slice(vr, nvr, "vr[]")?, slice_mut(value, nvr, "value[]")?)
+        })
+    }
+}
+
+/// # Safety
+/// FMI contract: `c` from `fmi2Instantiate`; `vr` and `value` hold `nvr` elements.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetInteger(
+    c: Fmi2Component,
+    vr: *const u32,
+    nvr: usize,
+    value: *mut c_int,
+) -> Fmi2Status {
+    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
+    // given lengths; each pointer is null-checked before use.
+    unsafe {
+        with_instance(c, Call::GetInteger, |i| {
+            i.get_integer(slice(vr, nvr, "vr[]")?, slice_mut(value, nvr, "value[]")?)
+        })
+    }
+}
+
+/// # Safety
+/// FMI contract: `c` from `fmi2Instantiate`; `vr` and `value` hold `nvr` elements.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetBoolean(
+    c: Fmi2Component,
+    vr: *const u32,
+    nvr: usize,
+    value: *mut c_int,
+) -> Fmi2Status {
+    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
+    // given lengths; each pointer is null-checked before use.
+    unsafe {
+        with_instance(c, Call::GetBoolean, |i| {
+            let vr = slice(vr, nvr, "vr[]")?;
+            slice_mut(value, nvr, "value[]")?;
+            i.get_boolean(vr)
+        })
+    }
+}
+
+/// # Safety
+/// FMI contract: `c` from `fmi2Instantiate`; `vr` and `value` hold `nvr` elements.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetString(
+    c: Fmi2Component,
+    vr: *const u32,
+    nvr: usize,
+    value: *mut *const c_char,
+) -> Fmi2Status {
+    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
+    // given lengths; each pointer is null-checked before use.
+    unsafe {
+        with_instance(c, Call::GetString, |i| {
+            let vr = slice(vr, nvr, "vr[]")?;
+            let out = slice_mut(value, nvr, "value[]")?;
+            i.get_string(vr, out)
+        })
+    }
+}
+
+/// # Safety
+/// FMI contract: `c` from `fmi2Instantiate`; `vr` and `value` hold `nvr` elements.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetReal(
+    c: Fmi2Component,
+    vr: *const u32,
+    nvr: usize,
+    value: *const f64,
+) -> Fmi2Status {
+    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
+    // given lengths; each pointer is null-checked before use.
+    unsafe {
+        with_instance(c, Call::SetReal, |i| {
+            i.set_real(slice(vr, nvr, "vr[]")?, slice(value, nvr, "value[]")?)
+        })
+    }
+}
+
+/// # Safety
+/// FMI contract: `c` from `fmi2Instantiate`; `vr` and `value` hold `nvr` elements.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetInteger(
+    c: Fmi2Component,
+    vr: *const u32,
+    nvr: usize,
+    value: *const c_int,
+) -> Fmi2Status {
+    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
+    // given lengths; each pointer is null-checked before use.
+    unsafe {
+        with_instance(c, Call::SetInteger, |i| {
+            i.set_integer(slice(vr, nvr, "vr[]")?, slice(value, nvr, "value[]")?)
+        })
+    }
+}
+
+/// # Safety
+/// FMI contract: `c` from `fmi2Instantiate`; `vr` and `value` hold `nvr` elements.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetBoolean(
+    c: Fmi2Component,
+    vr: *const u32,
+    nvr: usize,
+    value: *const c_int,
+) -> Fmi2Status {
+    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
+    // given lengths; each pointer is null-checked before use.
+    unsafe {
+        with_instance(c, Call::SetBoolean, |i| {
+            let vr = slice(vr, nvr, "vr[]")?;
+            slice(value, nvr, "value[]")?;
+            i.set_boolean(vr)
+        })
+    }
+}
+
+/// # Safety
+/// FMI contract: `c` from `fmi2Instantiate`; `vr` and `value` hold `nvr` elements.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetString(
+    c: Fmi2Component,
+    vr: *const u32,
+    nvr: usize,
+    value: *const *const c_char,
+) -> Fmi2Status {
+    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
+    // given lengths; each pointer is null-checked before use.
+    unsafe {
+        with_instance(c, Call::SetString, |i| {
+            let vr = slice(vr, nvr, "vr[]")?;
+            let ptrs = slice(value, nvr, "value[]")?;
+            // At most a few strings per call (the excitation files): no allocation limit
+            // concerns here, this is not fmi2DoStep.
+            // SAFETY: each non-null entry is a NUL-terminated string (FMI contract).
+            let strs: Vec<Option<&str>> = ptrs.iter().map(|&p| opt_str(p)).collect();
+            i.set_string(vr, &strs)
+        })
+    }
+}
+
+// ----- FMU state ---------------------------------------------------------------------------------
+
+use crate::instance::Dynamic;
+
+fn unknown_state(p: *const c_void) -> FmiError {
+    crate::instance::error(format!(
+        "FMU state {p:?} was not created by this instance or was already freed"
+    ))
+}
+
+/// # Safety
+/// FMI contract: `c` from `fmi2Instantiate`; `state` points to a writable `fmi2FMUstate`.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetFMUstate(c: Fmi2Component, state: *mut Fmi2FmuState) -> Fmi2Status {
+    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
+    // given lengths; each pointer is null-checked before use.
+    unsafe {
+        with_instance(c, Call::GetFmuState, |i| {
+            if state.is_null() {
+                return Err(null("FMUstate"));
+            }
+            let cur = *state;
+            if cur.is_null() {
+                let p = Box::into_raw(Box::new(i.snapshot()));
+                i.fmu_states.push(p as usize);
+                *state = p as Fmi2FmuState;
+            } else if i.fmu_states.contains(&(cur as usize)) {
+                // SAFETY: a registered, live state of this instance (checked above).
+                i.snapshot_into(&mut *(cur as *mut Dynamic));
+            } else {
+                return Err(unknown_state(cur));
+            }
+            Ok(Status::Ok)
+        })
+    }
+}
+
+/// # Safety
+/// FMI contract: `c` from `fmi2Instantiate`.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetFMUstate(c: Fmi2Component, state: Fmi2FmuState) -> Fmi2Status {
+    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
+    // given lengths; each pointer is null-checked before use.
+    unsafe {
+        with_instance(c, Call::SetFmuState, |i| {
+            if state.is_null() {
+                return Err(null("FMUstate"));
+            }
+            if !i.fmu_states.contains(&(state as usize)) {
+                return Err(unknown_state(state));
+            }
+            // SAFETY: a registered, live state of this instance (checked above).
+            let s = &*(state as *const Dynamic);
+            i.restore(s)
+        })
+    }
+}
+
+/// # Safety
+/// FMI contract: `c` from `fmi2Instantiate`; `state` points to an `fmi2FMUstate`.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2FreeFMUstate(
+    c: Fmi2Component,
+    state: *mut Fmi2FmuState,
+) -> Fmi2Status {
+    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
+    // given lengths; each pointer is null-checked before use.
+    unsafe {
+        with_instance(c, Call::FreeFmuState, |i| {
+            if state.is_null() {
+                return Err(null("FMUstate"));
+            }
+            let cur = *state;
+            if cur.is_null() {
+                return Ok(Status::Ok);
+            }
+            let Some(k) = i.fmu_states.iter().position(|&p| p == cur as usize) else {
+                return Err(unknown_state(cur));
+            };
+            i.fmu_states.swap_remove(k);
+            // SAFETY: registered states came from Box::into_raw and are freed once (removed above).
+            drop(Box::from_raw(cur as *mut Dynamic));
+            *state = std::ptr::null_mut();
+            Ok(Status::Ok)
+        })
+    }
+}
+
+/// # Safety
+/// A registered state pointer of this instance.
+unsafe fn registered<'a>(i: &Instance, state: Fmi2FmuState) -> FmiResult<&'a Dynamic> {
+    if state.is_null() {
+        return Err(null("FMUstate"));
+    }
+    if !i.fmu_states.contains(&(state as usize)) {
+        return Err(unknown_state(state));
+    }
+    // SAFETY: registered and live (checked above).
+    Ok(unsafe { &*(state as *const Dynamic) })
+}
+
+/// # Safety
+/// FMI contract: `c` from `fmi2Instantiate`; `size` is writable.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+    c: Fmi2Component,
+    state: Fmi2FmuState,
+    size: *mut usize,
+) -> Fmi2Status {
+    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
+    // given lengths; each pointer is null-checked before use.
+    unsafe {
+        with_instance(c, Call::SerializedFmuStateSize, |i| {
+            let s = registered(i, state)?;
+            if size.is_null() {
+                return Err(null("size"));
+            }
+            *size = i.serialize(s).len();
+            Ok(Status::Ok)
+        })
+    }
+}
+
+/// # Safety
+/// FMI contract: `c` from `fmi2Instantiate`; `bytes` holds `size` writable bytes.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SerializeFMUstate(
+    c: Fmi2Component,
+    state: Fmi2FmuState,
+    bytes: *mut c_char,
+    size: usize,
+) -> Fmi2Status {
+    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
+    // given lengths; each pointer is null-checked before use.
+    unsafe {
+        with_instance(c, Call::SerializeFmuState, |i| {
+            let s = registered(i, state)?;
+            let data = i.serialize(s);
+            if size < data.len() {
+                return Err(crate::instance::error(format!(
+                    "buffer of {size} bytes is smaller than the serialized state ({} bytes, see fmi2SerializedFMUstateSize)",
+                    data.len()
+                )));
+            }
+            let out = slice_mut(bytes as *mut u8, data.len(), "serializedState[]")?;
+            out.copy_from_slice(&data);
+            Ok(Status::Ok)
+        })
+    }
+}
+
+/// # Safety
+/// FMI contract: `c` from `fmi2Instantiate`; `bytes` holds `size` bytes; `state` is writable.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+    c: Fmi2Component,
+    bytes: *const c_char,
+    size: usize,
+    state: *mut Fmi2FmuState,
+) -> Fmi2Status {
+    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
+    // given lengths; each pointer is null-checked before use.
+    unsafe {
+        with_instance(c, Call::DeSerializeFmuState, |i| {
+            if state.is_null() {
+                return Err(null("FMUstate"));
+            }
+            let data = slice(bytes as *const u8, size, "serializedState[]")?;
+            let d = i.deserialize(data)?;
+            let cur = *state;
+            if cur.is_null() {
+                let p = Box::into_raw(Box::new(d));
+                i.fmu_states.push(p as usize);
+                *state = p as Fmi2FmuState;
+            } else if i.fmu_states.contains(&(cur as usize)) {
+                // SAFETY: registered and live (checked above).
+                *(cur as *mut Dynamic) = d;
+            } else {
+                return Err(unknown_state(cur));
+            }
+            Ok(Status::Ok)
+        })
+    }
+}
+
+// ----- derivatives -------------------------------------------------------------------------------
+
+/// # Safety
+/// FMI contract: `c` from `fmi2Instantiate`.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
+    c: Fmi2Component,
+    _v_unknown: *const u32,
+    _n_unknown: usize,
+    _v_known: *const u32,
+    _n_known: usize,
+    _dv_known: *const f64,
+    _dv_unknown: *mut f64,
+) -> Fmi2Status {
+    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
+    // given lengths; each pointer is null-checked before use.
+    unsafe {
+        with_instance(c, Call::GetDirectionalDerivative, |i| {
+            i.get_directional_derivative()
+        })
+    }
+}
+
+/// # Safety
+/// FMI contract: `c` from `fmi2Instantiate`; arrays hold `nvr` elements.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
+    c: Fmi2Component,
+    vr: *const u32,
+    nvr: usize,
+    order: *const c_int,
+    value: *const f64,
+) -> Fmi2Status {
+    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
+    // given lengths; each pointer is null-checked before use.
+    unsafe {
+        with_instance(c, Call::SetRealInputDerivatives, |i| {
+            i.set_real_input_derivatives(
+                slice(vr, nvr, "vr[]")?,
+                slice(order, nvr, "order[]")?,
+                slice(value, nvr, "value[]")?,
+            )
+        })
+    }
+}
+
+/// # Safety
+/// FMI contract: `c` from `fmi2Instantiate`; arrays hold `nvr` elements.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
+    c: Fmi2Component,
+    vr: *const u32,
+    nvr: usize,
+    order: *const c_int,
+    value: *mut f64,
+) -> Fmi2Status {
+    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
+    // given lengths; each pointer is null-checked before use.
+    unsafe {
+        with_instance(c, Call::GetRealOutputDerivatives, |i| {
+            i.get_real_output_derivatives(
+                slice(vr, nvr, "vr[]")?,
+                slice(order, nvr, "order[]")?,
+                slice_mut(value, nvr, "value[]")?,
+            )
+        })
+    }
+}
+
+// ----- stepping ------------------------------------------------------------------------------------
+
+/// # Safety
+/// FMI contract: `c` from `fmi2Instantiate`.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2DoStep(
+    c: Fmi2Component,
+    current_communication_point: f64,
+    communication_step_size: f64,
+    _no_set_fmu_state_prior: Fmi2Boolean,
+) -> Fmi2Status {
+    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
+    // given lengths; each pointer is null-checked before use.
+    unsafe {
+        with_instance(c, Call::DoStep, |i| {
+            i.do_step(current_communication_point, communication_step_size)
+        })
+    }
+}
+
+/// # Safety
+/// FMI contract: `c` from `fmi2Instantiate`.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2CancelStep(c: Fmi2Component) -> Fmi2Status {
+    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
+    // given lengths; each pointer is null-checked before use.
+    unsafe { with_instance(c, Call::CancelStep, |i| i.cancel_step()) }
+}
+
+/// # Safety
+/// FMI contract: `c` from `fmi2Instantiate`; `value` is writable.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetStatus(
+    c: Fmi2Component,
+    kind: c_int,
+    value: *mut Fmi2Status,
+) -> Fmi2Status {
+    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
+    // given lengths; each pointer is null-checked before use.
+    unsafe {
+        with_instance(c, Call::GetStatus, |i| {
+            let out = slice_mut(value, 1, "value")?;
+            out[0] = i.get_status(kind)? as Fmi2Status;
+            Ok(Status::Ok)
+        })
+    }
+}
+
+/// # Safety
+/// FMI contract: `c` from `fmi2Instantiate`; `value` is writable.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetRealStatus(
+    c: Fmi2Component,
+    kind: c_int,
+    value: *mut f64,
+) -> Fmi2Status {
+    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
+    // given lengths; each pointer is null-checked before use.
+    unsafe {
+        with_instance(c, Call::GetRealStatus, |i| {
+            let out = slice_mut(value, 1, "value")?;
+            out[0] = i.get_real_status(kind)?;
+            Ok(Status::Ok)
+        })
+    }
+}
+
+/// # Safety
+/// FMI contract: `c` from `fmi2Instantiate`; `value` is writable.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetIntegerStatus(
+    c: Fmi2Component,
+    kind: c_int,
+    value: *mut c_int,
+) -> Fmi2Status {
+    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
+    // given lengths; each pointer is null-checked before use.
+    unsafe {
+        with_instance(c, Call::GetIntegerStatus, |i| {
+            let out = slice_mut(value, 1, "value")?;
+            out[0] = i.get_integer_status(kind)?;
+            Ok(Status::Ok)
+        })
+    }
+}
+
+/// # Safety
+/// FMI contract: `c` from `fmi2Instantiate`; `value` is writable.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetBooleanStatus(
+    c: Fmi2Component,
+    kind: c_int,
+    value: *mut Fmi2Boolean,
+) -> Fmi2Status {
+    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
+    // given lengths; each pointer is null-checked before use.
+    unsafe {
+        with_instance(c, Call::GetBooleanStatus, |i| {
+            let out = slice_mut(value, 1, "value")?;
+            out[0] = i.get_boolean_status(kind)? as Fmi2Boolean;
+            Ok(Status::Ok)
+        })
+    }
+}
+
+/// # Safety
+/// FMI contract: `c` from `fmi2Instantiate`; `value` is writable.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetStringStatus(
+    c: Fmi2Component,
+    kind: c_int,
+    value: *mut *const c_char,
+) -> Fmi2Status {
+    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
+    // given lengths; each pointer is null-checked before use.
+    unsafe {
+        with_instance(c, Call::GetStringStatus, |i| {
+            slice_mut(value, 1, "value")?;
+            i.get_string_status(kind)?;
+            Ok(Status::Ok)
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::sync::{Arc, Mutex};
+
+    struct Sink(Arc<Mutex<Vec<(Status, String, String)>>>);
+    impl LogSink for Sink {
+        fn log(&self, status: Status, category: &str, message: &str) {
+            self.0
+                .lock()
+                .unwrap()
+                .push((status, category.into(), message.into()));
+        }
+    }
+
+    #[test]
+    fn a_panic_becomes_fatal_and_only_free_remains() {
+        let log = Arc::new(Mutex::new(Vec::new()));
+        let m = gearbox_nvh::model::Model::benchmark();
+        let guid = crate::description::guid(&m, &crate::VariableTable::new(&m));
+        let inst = Instance::new("p", &guid, None, false, Box::new(Sink(log.clone())))
+            .map_err(|e| e.1)
+            .unwrap();
+        let c = Box::into_raw(Box::new(inst)) as Fmi2Component;
+        // SAFETY: `c` is a live instance made above and used by this thread only.
+        unsafe {
+            let s = with_instance(c, Call::EnterInitializationMode, |_| panic!("boom"));
+            assert_eq!(s, Status::Fatal as Fmi2Status);
+            assert_eq!(fmi2EnterInitializationMode(c), Status::Fatal as Fmi2Status);
+            fmi2FreeInstance(c);
+        }
+        let log = log.lock().unwrap();
+        assert!(log.iter().any(|(s, cat, msg)| *s == Status::Fatal
+            && cat == "logStatusFatal"
+            && msg.contains("fmi2EnterInitializationMode: internal error (panic): boom")));
+    }
+}

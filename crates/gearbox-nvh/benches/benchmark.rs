@@ -1,0 +1,84 @@
+//! `cargo bench --bench benchmark`: wall time of the whole seed benchmark table (33 rows with
+//! the 3000-sample Monte Carlo and the refined sweep), against the 1 s budget of issue 2 and
+//! against a NumPy/SciPy peer (bench/peer_benchmark.py) measured in the same run.
+//!
+//! The peer runs with `$GEARBOX_PYTHON`, else `.venv/bin/python`, else `python3`; without
+//! NumPy and SciPy it is reported as missing.
+
+use gearbox_nvh::benchmark;
+use gearbox_nvh::model::Model;
+use std::process::Command;
+use std::time::Instant;
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn ours(reps: usize) -> f64 {
+    let model = Model::benchmark();
+    let times = (0..reps)
+        .map(|_| {
+            let t = Instant::now();
+            let rows = benchmark::run(&model, |_| {}).expect("benchmark runs");
+            assert!(rows.iter().all(|r| r.pass));
+            t.elapsed().as_secs_f64()
+        })
+        .collect();
+    median(times)
+}
+
+fn python() -> String {
+    std::env::var("GEARBOX_PYTHON").unwrap_or_else(|_| {
+        let venv = concat!(env!("CARGO_MANIFEST_DIR"), "/../../.venv/bin/python");
+        if std::path::Path::new(venv).exists() {
+            venv.into()
+        } else {
+            "python3".into()
+        }
+    })
+}
+
+fn peer() -> Result<f64, String> {
+    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/../../bench/peer_benchmark.py");
+    let out = Command::new(python())
+        .arg(script)
+        .arg("3")
+        .output()
+        .map_err(|e| e.to_string())?;
+    if !out.status.success() {
+        return Err(String::from_utf8_lossy(&out.stderr)
+            .lines()
+            .last()
+            .unwrap_or("")
+            .to_string());
+    }
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).map_err(|e| e.to_string())?;
+    v["seconds"]
+        .as_f64()
+        .ok_or_else(|| "no timing in peer output".into())
+}
+
+fn main() {
+    // `cargo test --benches` runs this too; keep that quick.
+    let reps = if std::env::args().any(|a| a == "--bench") {
+        20
+    } else {
+        1
+    };
+    let t = ours(reps);
+    println!("seed benchmark table (33 rows, 3000-sample Monte Carlo, refined sweep)");
+    println!(
+        "  gearbox-nvh: {:.2} ms per table (median of {reps})",
+        t * 1e3
+    );
+    println!("  budget 1 s:  {:.0}x under budget", 1.0 / t);
+    match peer() {
+        Ok(p) => println!(
+            "  NumPy/SciPy peer: {:.1} ms per table, gearbox-nvh is {:.0}x faster",
+            p * 1e3,
+            p / t
+        ),
+        Err(e) => println!("  NumPy/SciPy peer not run: {e}"),
+    }
+}

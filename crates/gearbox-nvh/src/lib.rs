@@ -1,0 +1,16 @@
+//! GearboxNVH physics core: gearbox vibration and noise for NVH engineers, without FFI.
+//!
+//! Layers: [`model`] (the physics definition and its validation), [`excitation`] (mesh
+//! excitation from Fourier series, LTCA/measurement descriptors and streamed inputs),
+//! [`analysis`] (linear analyses at the operating point), [`transient`] (the nonlinear
+//! time-domain model and its integrators), [`benchmark`] (the seed paper's acceptance table).
+//! The FMI boundary (`gearbox-nvh-fmu`) and the command-line tool (`gearbox-nvh-cli`) are
+//! crates of their own that build on this one.
+#![deny(unsafe_code)]
+
+pub mod analysis;
+pub mod benchmark;
+pub mod excitation;
+pub mod linalg;
+pub mod model;
+pub mod transient;

@@ -1,0 +1,174 @@
+//! The physics definition: the model file format, its validation, named parameters and the
+//! assembled matrices. No FFI and no I/O beyond reading the file.
+
+pub mod error;
+pub mod format;
+pub mod params;
+pub mod structure;
+pub mod validate;
+
+pub use error::{FieldError, ModelError};
+pub use format::ModelFile;
+pub use structure::Structure;
+
+use crate::linalg::generalized_symmetric_eigen;
+use std::path::Path;
+
+/// The seed benchmark, shipped as a model file and used wherever no model is named.
+pub const BENCHMARK_JSON: &str = include_str!("../../../../models/benchmark.json");
+
+/// A model file that has passed every check: names resolve, values are meaningful and the
+/// linearised stiffness has no rigid-body mode.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Model {
+    spec: ModelFile,
+}
+
+impl Model {
+    /// The seed benchmark (the default model).
+    pub fn benchmark() -> Model {
+        Model::from_json(BENCHMARK_JSON, "<built-in benchmark>")
+            .expect("the shipped benchmark model is valid (checked by tests)")
+    }
+
+    /// Read and check a model file.
+    pub fn load(path: &Path) -> Result<Model, ModelError> {
+        let source = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| ModelError::Io {
+            source: source.clone(),
+            reason: e.to_string(),
+        })?;
+        Model::from_json(&text, &source)
+    }
+
+    /// Parse and check JSON text; `source` names it in errors.
+    pub fn from_json(text: &str, source: &str) -> Result<Model, ModelError> {
+        let de = &mut serde_json::Deserializer::from_str(text);
+        let spec: ModelFile = serde_path_to_error::deserialize(de).map_err(|e| {
+            let inner = e.inner();
+            let path = e.path().to_string();
+            match inner.classify() {
+                serde_json::error::Category::Data => ModelError::Invalid {
+                    source: source.to_string(),
+                    errors: vec![FieldError::new(
+                        if path == "." {
+                            "(top level)".into()
+                        } else {
+                            path
+                        },
+                        strip_position(&inner.to_string()),
+                    )],
+                },
+                _ => ModelError::Syntax {
+                    source: source.to_string(),
+                    line: inner.line(),
+                    column: inner.column(),
+                    reason: strip_position(&inner.to_string()),
+                },
+            }
+        })?;
+        Model::new(spec, source)
+    }
+
+    /// Check a model file built in code.
+    pub fn new(spec: ModelFile, source: &str) -> Result<Model, ModelError> {
+        let mut errors = validate::check(&spec);
+        if errors.is_empty() {
+            let free_rotation_ok = spec.operating.drive == format::Drive::Torque;
+            errors.extend(rigid_body_modes(
+                &Structure::assemble(&spec),
+                free_rotation_ok,
+            ));
+        }
+        if errors.is_empty() {
+            Ok(Model { spec })
+        } else {
+            Err(ModelError::Invalid {
+                source: source.to_string(),
+                errors,
+            })
+        }
+    }
+
+    pub fn spec(&self) -> &ModelFile {
+        &self.spec
+    }
+
+    pub fn structure(&self) -> Structure {
+        Structure::assemble(&self.spec)
+    }
+
+    /// A copy with one named parameter changed, checked again.
+    pub fn with_parameter(&self, name: &str, value: f64) -> Result<Model, ModelError> {
+        let param = params::find(&self.spec, name).ok_or_else(|| ModelError::Invalid {
+            source: self.spec.name.clone(),
+            errors: vec![FieldError::new(name, "no such parameter in this model")],
+        })?;
+        let mut spec = self.spec.clone();
+        params::set(&mut spec, param.target, value);
+        Model::new(spec, &self.spec.name)
+    }
+
+    /// A copy with a value changed without re-checking: for sampling loops whose values are
+    /// known to be positive multiples of valid ones.
+    pub(crate) fn with_target_unchecked(&self, target: params::Target, value: f64) -> Model {
+        let mut spec = self.spec.clone();
+        params::set(&mut spec, target, value);
+        Model { spec }
+    }
+
+    pub fn parameter(&self, name: &str) -> Option<f64> {
+        params::find(&self.spec, name).map(|p| params::get(&self.spec, p.target))
+    }
+}
+
+/// serde_json appends " at line L column C"; the path already says where.
+fn strip_position(msg: &str) -> String {
+    match msg.rfind(" at line ") {
+        Some(i) => msg[..i].to_string(),
+        None => msg.to_string(),
+    }
+}
+
+/// Rigid-body modes of the linearised stiffness (meshes at their mean stiffness): each one is
+/// reported with the coordinates that move in it. A torque-driven model may rotate freely:
+/// modes in which only rotational coordinates move are then allowed.
+fn rigid_body_modes(s: &Structure, free_rotation_ok: bool) -> Vec<FieldError> {
+    let k = s.k_total();
+    let Some((values, vectors)) = generalized_symmetric_eigen(&k, &s.m) else {
+        return vec![FieldError::new(
+            "coordinates",
+            "mass matrix is not positive definite",
+        )];
+    };
+    let scale = values
+        .iter()
+        .fold(0.0f64, |a, v| a.max(v.abs()))
+        .max(1e-300);
+    let mut out = Vec::new();
+    for (i, &lambda) in values.iter().enumerate() {
+        if lambda > 1e-10 * scale {
+            continue;
+        }
+        let col = vectors.column(i);
+        let peak = col.amax();
+        let moving: Vec<&str> = (0..s.dof())
+            .filter(|&j| col[j].abs() > 0.05 * peak)
+            .map(|j| s.names[j].as_str())
+            .collect();
+        let rotational_only = (0..s.dof())
+            .filter(|&j| col[j].abs() > 1e-6 * peak)
+            .all(|j| s.kinds[j] == format::CoordinateKind::Rotational);
+        if free_rotation_ok && rotational_only {
+            continue;
+        }
+        out.push(FieldError::new(
+            "springs",
+            format!(
+                "stiffness matrix is singular: rigid-body mode of {} (unsupported: connect them to ground through a spring or bearing)",
+                moving.join(", ")
+            ),
+        ));
+    }
+    out
+}

@@ -1,0 +1,412 @@
+//! Semantic checks of a parsed model file. Every check appends to one list, so the user sees
+//! all problems of a file at once, each with its field path.
+
+use super::error::FieldError;
+use super::format::*;
+use std::collections::{HashMap, HashSet};
+
+/// The naming prefixes of docs/model.md section 3.
+pub const PREFIXES: [&str; 8] = ["geo", "mat", "op", "gr", "brg", "hsg", "ac", "sol"];
+
+struct Checker {
+    errors: Vec<FieldError>,
+}
+
+impl Checker {
+    fn fail(&mut self, path: impl Into<String>, reason: impl Into<String>) {
+        self.errors.push(FieldError::new(path, reason));
+    }
+
+    fn finite(&mut self, path: &str, v: f64) -> bool {
+        if v.is_finite() {
+            true
+        } else {
+            self.fail(path, format!("must be a finite number, got {v}"));
+            false
+        }
+    }
+
+    fn positive(&mut self, path: &str, v: f64) {
+        if self.finite(path, v) && v <= 0.0 {
+            self.fail(path, format!("must be greater than zero, got {v}"));
+        }
+    }
+
+    fn non_negative(&mut self, path: &str, v: f64) {
+        if self.finite(path, v) && v < 0.0 {
+            self.fail(path, format!("must not be negative, got {v}"));
+        }
+    }
+
+    /// `name` must be a lower-case identifier starting with one of `allowed` prefixes, either
+    /// the bare prefix or `prefix_rest`.
+    fn element_name(&mut self, path: &str, name: &str, allowed: &[&str]) {
+        let ident = !name.is_empty()
+            && name.starts_with(|c: char| c.is_ascii_lowercase())
+            && name
+                .chars()
+                .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_');
+        if !ident {
+            self.fail(
+                path,
+                format!("`{name}` is not a lower-case identifier ([a-z][a-z0-9_]*)"),
+            );
+            return;
+        }
+        let ok = allowed
+            .iter()
+            .any(|p| name == *p || name.starts_with(&format!("{p}_")));
+        if !ok {
+            let list: Vec<String> = allowed.iter().map(|p| format!("{p}_")).collect();
+            self.fail(
+                path,
+                format!("`{name}` must start with one of {}", list.join(", ")),
+            );
+        }
+    }
+}
+
+/// Check everything that serde's structure checks cannot. Returns all problems found.
+pub fn check(model: &ModelFile) -> Vec<FieldError> {
+    let mut c = Checker { errors: Vec::new() };
+    check_model_name(&mut c, &model.name);
+    let coords = check_coordinates(&mut c, model);
+    check_unique_names(&mut c, model);
+    for (i, s) in model.springs.iter().enumerate() {
+        let p = format!("springs[{i}]");
+        c.element_name(&format!("{p}.name"), &s.name, &PREFIXES);
+        check_link(&mut c, &p, &s.from, &s.to, &coords);
+        c.non_negative(&format!("{p}.stiffness"), s.stiffness);
+    }
+    for (i, d) in model.dampers.iter().enumerate() {
+        let p = format!("dampers[{i}]");
+        c.element_name(&format!("{p}.name"), &d.name, &PREFIXES);
+        check_link(&mut c, &p, &d.from, &d.to, &coords);
+        c.non_negative(&format!("{p}.damping"), d.damping);
+    }
+    c.non_negative("rayleigh.alpha", model.rayleigh.alpha);
+    c.non_negative("rayleigh.beta", model.rayleigh.beta);
+    for (i, m) in model.meshes.iter().enumerate() {
+        check_mesh(&mut c, &format!("meshes[{i}]"), m, &coords);
+    }
+    for (i, b) in model.bearings.iter().enumerate() {
+        check_bearing(&mut c, &format!("bearings[{i}]"), b, &coords);
+    }
+    check_operating(&mut c, model, &coords);
+    check_solver(&mut c, &model.solver);
+    if let Some(a) = &model.acoustics {
+        check_acoustics(&mut c, a, &coords);
+    }
+    c.errors
+}
+
+fn check_model_name(c: &mut Checker, name: &str) {
+    let ok = name.starts_with(|ch: char| ch.is_ascii_alphabetic() || ch == '_')
+        && name
+            .chars()
+            .all(|ch| ch.is_ascii_alphanumeric() || ch == '_');
+    if !ok {
+        c.fail(
+            "name",
+            format!("`{name}` must be a C identifier (it becomes the FMU modelIdentifier)"),
+        );
+    }
+}
+
+fn check_coordinates(c: &mut Checker, model: &ModelFile) -> HashMap<String, CoordinateKind> {
+    if model.coordinates.is_empty() {
+        c.fail("coordinates", "at least one coordinate is needed");
+    }
+    let mut kinds = HashMap::new();
+    for (i, q) in model.coordinates.iter().enumerate() {
+        let p = format!("coordinates[{i}]");
+        c.element_name(&format!("{p}.name"), &q.name, &PREFIXES);
+        if q.name == GROUND {
+            c.fail(
+                format!("{p}.name"),
+                "`ground` is reserved for the fixed frame",
+            );
+        }
+        let (needed, other, value, extra) = match q.kind {
+            CoordinateKind::Translational => ("mass", "inertia", q.mass, q.inertia),
+            CoordinateKind::Rotational => ("inertia", "mass", q.inertia, q.mass),
+        };
+        match value {
+            Some(v) => c.positive(&format!("{p}.{needed}"), v),
+            None => c.fail(
+                format!("{p}.{needed}"),
+                format!("missing: a {:?} coordinate needs `{needed}`", q.kind).to_lowercase(),
+            ),
+        }
+        if extra.is_some() {
+            c.fail(
+                format!("{p}.{other}"),
+                format!("not allowed on a {:?} coordinate", q.kind).to_lowercase(),
+            );
+        }
+        kinds.insert(q.name.clone(), q.kind);
+    }
+    kinds
+}
+
+fn check_unique_names(c: &mut Checker, model: &ModelFile) {
+    let mut seen: HashMap<String, String> = HashMap::new();
+    let mut add = |c: &mut Checker, name: &str, path: String| {
+        if let Some(first) = seen.get(name) {
+            c.fail(
+                path,
+                format!("duplicate name `{name}` (first used at {first})"),
+            );
+        } else {
+            seen.insert(name.to_string(), path);
+        }
+    };
+    for (i, x) in model.coordinates.iter().enumerate() {
+        add(c, &x.name, format!("coordinates[{i}].name"));
+    }
+    for (i, x) in model.springs.iter().enumerate() {
+        add(c, &x.name, format!("springs[{i}].name"));
+    }
+    for (i, x) in model.dampers.iter().enumerate() {
+        add(c, &x.name, format!("dampers[{i}].name"));
+    }
+    for (i, x) in model.meshes.iter().enumerate() {
+        add(c, &x.name, format!("meshes[{i}].name"));
+    }
+    for (i, x) in model.bearings.iter().enumerate() {
+        add(c, &x.name, format!("bearings[{i}].name"));
+    }
+    if let Some(a) = &model.acoustics {
+        for (i, x) in a.radiators.iter().enumerate() {
+            add(c, &x.name, format!("acoustics.radiators[{i}].name"));
+        }
+        for (i, x) in a.receivers.iter().enumerate() {
+            add(c, &x.name, format!("acoustics.receivers[{i}].name"));
+        }
+    }
+}
+
+fn check_coordinate_ref(
+    c: &mut Checker,
+    path: &str,
+    name: &str,
+    coords: &HashMap<String, CoordinateKind>,
+    ground_ok: bool,
+) {
+    if name == GROUND {
+        if !ground_ok {
+            c.fail(path, "`ground` is not allowed here");
+        }
+    } else if !coords.contains_key(name) {
+        c.fail(path, format!("unknown coordinate `{name}`"));
+    }
+}
+
+fn check_link(
+    c: &mut Checker,
+    p: &str,
+    from: &str,
+    to: &str,
+    coords: &HashMap<String, CoordinateKind>,
+) {
+    check_coordinate_ref(c, &format!("{p}.from"), from, coords, true);
+    check_coordinate_ref(c, &format!("{p}.to"), to, coords, true);
+    if from == to {
+        c.fail(format!("{p}.to"), format!("connects `{from}` to itself"));
+    }
+    if let (Some(a), Some(b)) = (coords.get(from), coords.get(to)) {
+        if a != b {
+            c.fail(
+                format!("{p}.to"),
+                format!("connects a {a:?} to a {b:?} coordinate").to_lowercase(),
+            );
+        }
+    }
+}
+
+fn check_gear_side(
+    c: &mut Checker,
+    p: &str,
+    side: &GearSide,
+    coords: &HashMap<String, CoordinateKind>,
+) {
+    check_coordinate_ref(
+        c,
+        &format!("{p}.coordinate"),
+        &side.coordinate,
+        coords,
+        false,
+    );
+    if side.teeth == 0 {
+        c.fail(format!("{p}.teeth"), "must be at least 1");
+    }
+    if let Some(r) = side.base_radius {
+        c.positive(&format!("{p}.base_radius"), r);
+    } else if coords.get(&side.coordinate) == Some(&CoordinateKind::Rotational) {
+        c.fail(
+            format!("{p}.base_radius"),
+            "missing: a rotational gear coordinate needs its base radius",
+        );
+    }
+}
+
+fn check_mesh(c: &mut Checker, p: &str, m: &Mesh, coords: &HashMap<String, CoordinateKind>) {
+    c.element_name(&format!("{p}.name"), &m.name, &["gr"]);
+    check_gear_side(c, &format!("{p}.pinion"), &m.pinion, coords);
+    check_gear_side(c, &format!("{p}.gear"), &m.gear, coords);
+    if m.pinion.coordinate == m.gear.coordinate {
+        c.fail(
+            format!("{p}.gear.coordinate"),
+            "pinion and gear must be different coordinates",
+        );
+    }
+    if let Some(terms) = &m.line_of_action {
+        let mut seen = HashSet::new();
+        for (j, t) in terms.iter().enumerate() {
+            let tp = format!("{p}.line_of_action[{j}]");
+            check_coordinate_ref(c, &format!("{tp}.coordinate"), &t.coordinate, coords, false);
+            c.finite(&format!("{tp}.factor"), t.factor);
+            if !seen.insert(t.coordinate.as_str()) {
+                c.fail(
+                    format!("{tp}.coordinate"),
+                    format!("`{}` appears twice", t.coordinate),
+                );
+            }
+        }
+        if terms.iter().all(|t| t.factor == 0.0) {
+            c.fail(
+                format!("{p}.line_of_action"),
+                "projection is empty or all zero",
+            );
+        }
+    }
+    c.positive(&format!("{p}.k_mean"), m.k_mean);
+    if let Some(d) = m.damping {
+        c.non_negative(&format!("{p}.damping"), d);
+    }
+    c.non_negative(&format!("{p}.backlash"), m.backlash);
+    c.finite(
+        &format!("{p}.transmission_error.mean"),
+        m.transmission_error.mean,
+    );
+    check_harmonics(
+        c,
+        &format!("{p}.transmission_error.harmonics"),
+        &m.transmission_error.harmonics,
+    );
+    let kp = format!("{p}.stiffness_variation.harmonics");
+    check_harmonics(c, &kp, &m.stiffness_variation.harmonics);
+    let swing: f64 = m
+        .stiffness_variation
+        .harmonics
+        .iter()
+        .map(|h| h.amp.abs())
+        .sum();
+    if swing >= 1.0 {
+        c.fail(
+            kp,
+            format!(
+                "relative amplitudes sum to {swing}: the mesh stiffness would not stay positive"
+            ),
+        );
+    }
+    c.non_negative(&format!("{p}.excitation.force_amp"), m.excitation.force_amp);
+    c.finite(&format!("{p}.excitation.phase"), m.excitation.phase);
+    if m.excitation.order == 0 {
+        c.fail(format!("{p}.excitation.order"), "must be at least 1");
+    }
+}
+
+fn check_operating(c: &mut Checker, model: &ModelFile, coords: &HashMap<String, CoordinateKind>) {
+    let op = &model.operating;
+    c.finite("operating.mesh_load", op.mesh_load);
+    c.finite("operating.drive_torque", op.drive_torque);
+    c.finite("operating.load_torque", op.load_torque);
+    if op.drive == Drive::Speed {
+        c.non_negative("operating.speed_rpm", op.speed_rpm);
+        return;
+    }
+    c.finite("operating.speed_rpm", op.speed_rpm);
+    if model.meshes.is_empty() {
+        c.fail(
+            "operating.drive",
+            "a torque-driven model needs at least one mesh",
+        );
+    }
+    for (i, m) in model.meshes.iter().enumerate() {
+        let sides = [("pinion", &m.pinion), ("gear", &m.gear)];
+        for (side, g) in sides {
+            // Only the first mesh's gear carries the load torque; every pinion sets a phase.
+            if side == "gear" && i > 0 {
+                continue;
+            }
+            if coords.get(&g.coordinate) == Some(&CoordinateKind::Translational) {
+                c.fail(
+                    format!("meshes[{i}].{side}.coordinate"),
+                    "a torque-driven model needs a rotational coordinate here (its angle sets the mesh phase and carries the torque)",
+                );
+            }
+        }
+    }
+}
+
+fn check_solver(c: &mut Checker, s: &Solver) {
+    if c.finite("solver.rtol", s.rtol) && !(s.rtol > 0.0 && s.rtol < 0.1) {
+        c.fail(
+            "solver.rtol",
+            format!("must lie in (0, 0.1), got {}", s.rtol),
+        );
+    }
+    c.positive("solver.atol", s.atol);
+    c.positive("solver.max_step", s.max_step);
+}
+
+fn check_harmonics(c: &mut Checker, p: &str, hs: &[Harmonic]) {
+    for (j, h) in hs.iter().enumerate() {
+        c.finite(&format!("{p}[{j}].amp"), h.amp);
+        c.finite(&format!("{p}[{j}].phase"), h.phase);
+    }
+}
+
+fn check_bearing(c: &mut Checker, p: &str, b: &Bearing, coords: &HashMap<String, CoordinateKind>) {
+    c.element_name(&format!("{p}.name"), &b.name, &["brg"]);
+    check_link(c, p, &b.from, &b.to, coords);
+    c.non_negative(&format!("{p}.stiffness"), b.stiffness);
+    c.non_negative(&format!("{p}.damping"), b.damping);
+    c.non_negative(&format!("{p}.clearance"), b.clearance);
+    let n = b.exponent;
+    if c.finite(&format!("{p}.exponent"), n) && !(1.0..=2.0).contains(&n) {
+        c.fail(
+            format!("{p}.exponent"),
+            format!("must lie in [1, 2] (1 linear, 1.5 ball, 10/9 roller), got {n}"),
+        );
+    }
+}
+
+fn check_acoustics(c: &mut Checker, a: &Acoustics, coords: &HashMap<String, CoordinateKind>) {
+    c.positive("acoustics.density", a.density);
+    c.positive("acoustics.sound_speed", a.sound_speed);
+    if a.radiators.is_empty() {
+        c.fail("acoustics.radiators", "at least one radiator is needed");
+    }
+    if a.receivers.is_empty() {
+        c.fail("acoustics.receivers", "at least one receiver is needed");
+    }
+    for (i, r) in a.radiators.iter().enumerate() {
+        let p = format!("acoustics.radiators[{i}]");
+        c.element_name(&format!("{p}.name"), &r.name, &["ac"]);
+        check_coordinate_ref(c, &format!("{p}.coordinate"), &r.coordinate, coords, false);
+        if coords.get(&r.coordinate) == Some(&CoordinateKind::Rotational) {
+            c.fail(
+                format!("{p}.coordinate"),
+                "a radiator needs a translational coordinate",
+            );
+        }
+        c.positive(&format!("{p}.area"), r.area);
+    }
+    for (i, r) in a.receivers.iter().enumerate() {
+        let p = format!("acoustics.receivers[{i}]");
+        c.element_name(&format!("{p}.name"), &r.name, &["ac"]);
+        c.positive(&format!("{p}.distance"), r.distance);
+    }
+}

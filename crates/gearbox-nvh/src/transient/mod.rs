@@ -1,0 +1,1400 @@
+//! The nonlinear transient model (docs/model.md section 2) and its resumable integration: what
+//! `fmi2DoStep` advances.
+//!
+//! Architecture: [`system`] holds the equations (right-hand side for a fixed contact mode, root
+//! functions of the contact boundaries, energy), [`excitation`] the periodic mesh functions
+//! behind one interface, [`integrator`] the adaptive steppers with dense output (explicit
+//! DOP853, implicit TR-BDF2), [`events`] the root location, [`acoustic`] the
+//! delayed receiver pressure and levels, [`state_io`] the serialized state. [`Simulator`] is the
+//! driver: it steps to a stop time, never across a contact change, and keeps every buffer it
+//! needs from `new()` on, so `advance_to` allocates nothing.
+//!
+//! Solver selection: [`SolverOptions`] (from the model file's `solver` section, FMU parameters
+//! `sol_method` 0 explicit / 1 implicit / 2 exponential, `sol_rtol`, `sol_atol`,
+//! `sol_max_step`). The explicit method suits the usual models; the implicit one is for stiff
+//! models (housing modes far above the band of interest), where explicit steps would be limited
+//! by stability, not accuracy; the exponential one propagates linear time-invariant models
+//! exactly.
+
+pub mod acoustic;
+pub mod events;
+pub mod excitation;
+pub mod inputs;
+pub mod integrator;
+pub mod state_io;
+pub mod stepped;
+pub mod system;
+
+use crate::model::format::{Drive, SolverMethod};
+use crate::model::Model;
+use acoustic::Acoustics;
+use integrator::exponential::{self, Exponential};
+use integrator::{Attempt, Controller, Stepper};
+use state_io::{Reader, Writer};
+use std::fmt;
+use system::{System, D_MESH, D_STRUCT, W_EXT, W_PARAM, W_TE};
+
+/// Inputs a master (or the CLI) may change at any time between calls of `advance_to`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Input {
+    /// Pinion speed, rpm (`op_speed`).
+    Speed,
+    /// Static mesh force F0 along the line of action of the first mesh, N (`op_mesh_load`).
+    MeshLoad,
+    /// Transmission error streamed by the master, added to the internal e, m (`<mesh>_te_ext`).
+    TeExt(usize),
+    /// Mesh stiffness streamed by the master, N/m (`<mesh>_km_ext`), used when the mesh's
+    /// `stiffness_source` is `external`.
+    KmExt(usize),
+    /// Driving torque on the pinion, N m (torque-driven models, `op_drive_torque`).
+    DriveTorque,
+    /// Load torque on the gear, N m (torque-driven models, `op_load_torque`).
+    LoadTorque,
+}
+
+/// Whether a variable is Real or Integer on the FMI side.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ValueKind {
+    Real,
+    Integer,
+}
+
+/// Description of one input or output variable, named by docs/model.md section 3.
+#[derive(Debug, Clone, PartialEq)]
+pub struct VariableSpec {
+    pub name: String,
+    pub unit: &'static str,
+    pub description: String,
+    pub kind: ValueKind,
+}
+
+/// An input together with its FMI-facing description and start value.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InputSpec {
+    pub input: Input,
+    pub var: VariableSpec,
+    pub start: f64,
+}
+
+/// A solver failure: where it stopped and why.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimError {
+    /// Last time the state is valid at (the solver stopped there).
+    pub time: f64,
+    pub reason: String,
+}
+
+impl fmt::Display for SimError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "transient solver stopped at t = {} s: {}",
+            self.time, self.reason
+        )
+    }
+}
+
+impl std::error::Error for SimError {}
+
+/// Integration method (model-file `solver.method`, FMU parameter `sol_method`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Method {
+    /// Explicit embedded Runge-Kutta pair: DOP853 (8th order, 5th/3rd-order error estimate,
+    /// 7th-order dense output).
+    #[default]
+    Explicit,
+    /// A-stable (L-stable) implicit TR-BDF2 for stiff models; cubic Hermite dense output.
+    Implicit,
+    /// Exponential integrator for linear time-invariant models (no backlash, constant mesh
+    /// stiffness, linear bearings, speed-driven): the structure's dynamics is exact, the
+    /// excitation is sampled at six Gauss nodes per step of `max_step` (local error O(h^13));
+    /// `rtol`/`atol` are not used. Refused for other models.
+    Exponential,
+}
+
+impl Method {
+    /// The FMU parameter `sol_method`'s value.
+    pub fn code(self) -> i32 {
+        match self {
+            Method::Explicit => 0,
+            Method::Implicit => 1,
+            Method::Exponential => 2,
+        }
+    }
+
+    pub fn from_code(code: i64) -> Option<Method> {
+        match code {
+            0 => Some(Method::Explicit),
+            1 => Some(Method::Implicit),
+            2 => Some(Method::Exponential),
+            _ => None,
+        }
+    }
+}
+
+/// Solver controls. `rtol` in (0, 0.1); `atol` > 0 on displacements in m (rotations count
+/// through their base radius) and velocities; `max_step` > 0 s.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SolverOptions {
+    pub method: Method,
+    pub rtol: f64,
+    pub atol: f64,
+    /// Largest internal step, s.
+    pub max_step: f64,
+}
+
+impl Default for SolverOptions {
+    fn default() -> Self {
+        Self {
+            method: Method::Explicit,
+            rtol: 1e-8,
+            atol: 1e-14,
+            max_step: 1e-5,
+        }
+    }
+}
+
+impl SolverOptions {
+    /// The model file's `solver` section.
+    pub fn from_model(model: &Model) -> SolverOptions {
+        let s = &model.spec().solver;
+        SolverOptions {
+            method: match s.method {
+                SolverMethod::Explicit => Method::Explicit,
+                SolverMethod::Implicit => Method::Implicit,
+                SolverMethod::Exponential => Method::Exponential,
+            },
+            rtol: s.rtol,
+            atol: s.atol,
+            max_step: s.max_step,
+        }
+    }
+
+    fn check(&self) -> Result<(), String> {
+        if !(self.rtol > 0.0 && self.rtol < 0.1) {
+            return Err(format!("rtol must lie in (0, 0.1), got {}", self.rtol));
+        }
+        if !(self.atol > 0.0 && self.atol.is_finite()) {
+            return Err(format!("atol must be a positive number, got {}", self.atol));
+        }
+        if !(self.max_step > 0.0 && self.max_step.is_finite()) {
+            return Err(format!(
+                "max_step must be a positive number, got {}",
+                self.max_step
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Counters of the integration (pinned by tests so step-control regressions show).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Stats {
+    pub steps: u64,
+    pub rejected: u64,
+    pub events: u64,
+}
+
+/// Consecutive events without time progress before the solver gives up (chattering contact).
+const MAX_STALLED_EVENTS: u32 = 1000;
+
+/// A resumable transient simulation of one model. `Clone` is a complete snapshot (used for
+/// FMU state get/set); `to_bytes`/`restore_bytes` are the versioned serialized form.
+#[derive(Debug, Clone)]
+pub struct Simulator {
+    model: Model,
+    options: SolverOptions,
+    sys: System,
+    stepper: Stepper,
+    /// Propagators of the exponential method (its steps bypass `stepper`, which keeps `f0`).
+    expo: Option<Box<Exponential>>,
+    /// Exponential method: excitation at the Gauss nodes; the step start and the monomial
+    /// coefficients of the excitation.
+    w_nodes: Vec<f64>,
+    w_z: Vec<f64>,
+    /// Exponential method: each mesh at zero deflection at each node.
+    node_exc: Vec<system::MeshRest>,
+    ctrl: Controller,
+    t: f64,
+    y: Vec<f64>,
+    /// Scratch state for dense output and events.
+    y_ev: Vec<f64>,
+    f_ev: Vec<f64>,
+    roots_prev: Vec<f64>,
+    roots_new: Vec<f64>,
+    h_next: f64,
+    f0_valid: bool,
+    /// Contact changes per element (meshes, then bearings).
+    contact_events: Vec<u64>,
+    e0: f64,
+    /// Energy changed by jumps of streamed inputs (te_ext, km_ext), J.
+    energy_jumps: f64,
+    acoustics: Acoustics,
+    outputs: Vec<f64>,
+    stats: Stats,
+    last_event: Option<(f64, usize)>,
+    stalled: u32,
+    /// theta_p when the speed input was last set: theta_p is pinned to the exact integral of
+    /// the speed polynomial after every step, so rounding does not accumulate in the phase.
+    theta_anchor: f64,
+}
+
+impl Simulator {
+    /// Inputs of a model, in a stable order, with start values from the model file.
+    pub fn input_specs(model: &Model) -> Vec<InputSpec> {
+        let spec = model.spec();
+        let mut v = Vec::new();
+        if spec.operating.drive == Drive::Speed {
+            v.push(InputSpec {
+                input: Input::Speed,
+                var: real("op_speed", "rpm", "pinion speed"),
+                start: spec.operating.speed_rpm,
+            });
+        } else {
+            v.push(InputSpec {
+                input: Input::DriveTorque,
+                var: real("op_drive_torque", "N.m", "driving torque on the pinion"),
+                start: spec.operating.drive_torque,
+            });
+            v.push(InputSpec {
+                input: Input::LoadTorque,
+                var: real(
+                    "op_load_torque",
+                    "N.m",
+                    "load torque on the gear, opposing its rotation",
+                ),
+                start: spec.operating.load_torque,
+            });
+        }
+        v.push(InputSpec {
+            input: Input::MeshLoad,
+            var: real(
+                "op_mesh_load",
+                "N",
+                "static mesh force F0 along the line of action",
+            ),
+            start: spec.operating.mesh_load,
+        });
+        for (i, m) in spec.meshes.iter().enumerate() {
+            v.push(InputSpec {
+                input: Input::TeExt(i),
+                var: real(
+                    &format!("{}_te_ext", m.name),
+                    "m",
+                    "transmission error streamed by the master",
+                ),
+                start: 0.0,
+            });
+            v.push(InputSpec {
+                input: Input::KmExt(i),
+                var: real(
+                    &format!("{}_km_ext", m.name),
+                    "N/m",
+                    "mesh stiffness streamed by the master",
+                ),
+                start: m.k_mean,
+            });
+        }
+        v
+    }
+
+    /// Outputs of a model, in the order of `outputs()`.
+    pub fn output_specs(model: &Model) -> Vec<VariableSpec> {
+        let spec = model.spec();
+        let mut v = Vec::new();
+        for c in &spec.coordinates {
+            let rot = c.kind == crate::model::format::CoordinateKind::Rotational;
+            let (u, uv, ua) = if rot {
+                ("rad", "rad/s", "rad/s2")
+            } else {
+                ("m", "m/s", "m/s2")
+            };
+            v.push(real(
+                &format!("{}_u", c.name),
+                u,
+                &format!("displacement of {}", c.name),
+            ));
+            v.push(real(
+                &format!("{}_v", c.name),
+                uv,
+                &format!("velocity of {}", c.name),
+            ));
+            v.push(real(
+                &format!("{}_a", c.name),
+                ua,
+                &format!("acceleration of {}", c.name),
+            ));
+        }
+        for m in &spec.meshes {
+            v.push(real(
+                &format!("{}_dte", m.name),
+                "m",
+                "mesh compression delta (dynamic transmission error)",
+            ));
+            v.push(real(
+                &format!("{}_x_rel", m.name),
+                "m",
+                "relative mesh displacement x = delta - e",
+            ));
+            v.push(real(
+                &format!("{}_mesh_force", m.name),
+                "N",
+                "mesh force F_m",
+            ));
+            v.push(integer(
+                &format!("{}_contact", m.name),
+                "1 drive flank, 0 free flight, -1 back flank",
+            ));
+            v.push(integer(
+                &format!("{}_contact_events", m.name),
+                "contact changes since the start",
+            ));
+        }
+        for b in &spec.bearings {
+            v.push(real(
+                &format!("{}_force", b.name),
+                "N",
+                "bearing force (from -> to positive)",
+            ));
+        }
+        if let Some(a) = &spec.acoustics {
+            for (k, r) in a.receivers.iter().enumerate() {
+                let prefix = if k == 0 {
+                    "ac".to_string()
+                } else {
+                    r.name.clone()
+                };
+                v.push(real(
+                    &format!("{prefix}_p"),
+                    "Pa",
+                    &format!("pressure at receiver {}", r.name),
+                ));
+                v.push(real(
+                    &format!("{prefix}_spl_fast"),
+                    "dB",
+                    "receiver level, exponential fast weighting (0.125 s)",
+                ));
+                v.push(real(
+                    &format!("{prefix}_spl_steady"),
+                    "dB",
+                    "receiver level over the latest window of whole mesh periods",
+                ));
+            }
+        }
+        v.push(real("sol_energy", "J", "mechanical energy E"));
+        v.push(real(
+            "sol_work_ext",
+            "J",
+            "work of the external forces and torques",
+        ));
+        v.push(real(
+            "sol_work_param",
+            "J",
+            "parametric work of the varying mesh stiffness (1/2 k_m' g^2)",
+        ));
+        v.push(real(
+            "sol_work_te",
+            "J",
+            "work of the transmission-error excitation (-k_m g e')",
+        ));
+        v.push(real(
+            "sol_diss_struct",
+            "J",
+            "energy dissipated by structural damping",
+        ));
+        v.push(real(
+            "sol_diss_mesh",
+            "J",
+            "energy dissipated by mesh damping",
+        ));
+        v.push(real(
+            "sol_energy_residual",
+            "J",
+            "energy balance residual (docs/model.md section 2)",
+        ));
+        v
+    }
+
+    pub fn new(model: &Model, options: &SolverOptions) -> Result<Simulator, SimError> {
+        options.check().map_err(|reason| SimError {
+            time: 0.0,
+            reason: format!("solver options: {reason}"),
+        })?;
+        let sys = System::new(model, options.rtol, options.atol);
+        let len = sys.layout.len;
+        let nroots = sys.roots.len();
+        let nmodes = sys.mode.len();
+        let stepper = Stepper::new(options.method, &sys);
+        let expo = match options.method {
+            Method::Exponential => {
+                let (a, b) = sys.linear_form().map_err(|why| SimError {
+                    time: 0.0,
+                    reason: format!("the exponential method needs a linear model: {why}"),
+                })?;
+                Some(Box::new(Exponential::new(a, b)))
+            }
+            _ => None,
+        };
+        let mut s = Simulator {
+            expo,
+            w_nodes: vec![0.0; exponential::Q * sys.meshes.len()],
+            node_exc: vec![system::MeshRest::default(); exponential::Q * sys.meshes.len()],
+            w_z: vec![0.0; 2 * sys.n() + exponential::Q * sys.meshes.len()],
+            model: model.clone(),
+            options: options.clone(),
+            stepper,
+            ctrl: Controller::default(),
+            t: 0.0,
+            y: vec![0.0; len],
+            y_ev: vec![0.0; len],
+            f_ev: vec![0.0; len],
+            roots_prev: vec![0.0; nroots],
+            roots_new: vec![0.0; nroots],
+            h_next: options.max_step.min(1e-6),
+            f0_valid: false,
+            contact_events: vec![0; nmodes],
+            e0: 0.0,
+            energy_jumps: 0.0,
+            acoustics: Acoustics::new(model),
+            outputs: vec![0.0; Self::output_specs(model).len()],
+            stats: Stats::default(),
+            last_event: None,
+            stalled: 0,
+            theta_anchor: 0.0,
+            sys,
+        };
+        if let Some(e) = s.expo.as_mut() {
+            let ac = &s.acoustics;
+            e.set_output(|a| ac.source(a));
+        }
+        s.start_from_static_state();
+        Ok(s)
+    }
+
+    /// Start at the current time from the static equilibrium under the current inputs (mesh
+    /// load, streamed TE; the initial speed of torque-driven models): what a master's inputs
+    /// set in initialization mode ask for. The work integrals and levels restart.
+    pub fn start_from_static_state(&mut self) {
+        self.sys.static_state(self.t, &mut self.y);
+        if let Some((pin, gear)) = self.sys.torque {
+            // Rigid rotation at the initial speed: no relative motion in the mesh.
+            let n = self.sys.n();
+            let w = self.sys.omega(0.0);
+            let (gp, gg) = (self.mesh_factor(pin), self.mesh_factor(gear));
+            self.y[n + pin] = w;
+            self.y[n + gear] = if gg != 0.0 { -w * gp / gg } else { 0.0 };
+        }
+        self.begin();
+    }
+
+    fn mesh_factor(&self, i: usize) -> f64 {
+        self.sys.meshes[0]
+            .g
+            .iter()
+            .find(|(j, _)| *j == i)
+            .map_or(0.0, |&(_, g)| g)
+    }
+
+    /// Take the current `(t, y)` as the start: modes, energy reference, acoustics.
+    fn begin(&mut self) {
+        let acc = self.sys.layout.acc;
+        self.y[acc..].fill(0.0);
+        self.anchor_theta();
+        self.sys.classify_all(self.t, &self.y);
+        self.e0 = self.sys.energy(self.t, &self.y);
+        self.energy_jumps = 0.0;
+        self.refresh();
+        let n = self.sys.n();
+        let src = self.acoustics.source(&self.stepper.f0()[n..]);
+        let sv = self.acoustics.source(&self.y[n..2 * n]);
+        let period = self.period(self.t, &self.y);
+        self.acoustics.restart(self.t, src, sv, period);
+        self.fill_outputs();
+    }
+
+    fn anchor_theta(&mut self) {
+        if let Some(it) = self.sys.layout.theta {
+            self.theta_anchor = self.y[it];
+        }
+    }
+
+    /// theta_p = anchor + exact integral of the speed polynomial since it was set.
+    fn pin_theta(&mut self) {
+        if let Some(it) = self.sys.layout.theta {
+            self.y[it] = self.theta_at(self.t);
+        }
+    }
+
+    fn theta_at(&self, t: f64) -> f64 {
+        let s = &self.sys.inputs.speed;
+        let dt = t - s.t0;
+        let turns = dt * (s.v + dt * (0.5 * s.d1 + dt * s.d2 * (1.0 / 6.0)));
+        self.theta_anchor + turns * (std::f64::consts::PI / 30.0)
+    }
+
+    /// Recompute `f(t, y)` and the root values after a change of inputs or modes.
+    fn refresh(&mut self) {
+        self.stepper.invalidate();
+        self.sys.rhs(self.t, &self.y, self.stepper.f0_mut());
+        self.sys.eval_roots(self.t, &self.y, &mut self.roots_prev);
+        self.f0_valid = true;
+    }
+
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    pub fn options(&self) -> &SolverOptions {
+        &self.options
+    }
+
+    pub fn time(&self) -> f64 {
+        self.t
+    }
+
+    pub fn stats(&self) -> Stats {
+        self.stats
+    }
+
+    /// Time and element (mesh index, then bearings after the meshes) of the latest contact
+    /// change.
+    pub fn last_event(&self) -> Option<(f64, usize)> {
+        self.last_event
+    }
+
+    /// Use an excitation of [`crate::excitation`] for mesh `mesh` (descriptor tables with
+    /// tooth-indexed data, or the streamed source) instead of the model file's Fourier series.
+    /// The streamed values inside `exc` are not used: the inputs `<mesh>_te_ext` and
+    /// `<mesh>_km_ext` of this simulator are. With the streamed source, `e` comes from
+    /// `te_ext` (and tooth data) only and `k_m` from `km_ext`. A descriptor's mesh damping is used
+    /// when the model file gives none. Before the first step the start state is recomputed;
+    /// later, the energy change counts as supplied by the inputs.
+    pub fn set_mesh_excitation(
+        &mut self,
+        mesh: usize,
+        exc: &crate::excitation::Excitation,
+    ) -> Result<(), SimError> {
+        let Some(spec_mesh) = self.model.spec().meshes.get(mesh) else {
+            return Err(self.error(format!("the model has no mesh {mesh}")));
+        };
+        let explicit_damping = spec_mesh.damping.is_some();
+        let e_before = self.sys.energy(self.t, &self.y);
+        let before = self.sys.meshes[mesh].clone();
+        let m = &mut self.sys.meshes[mesh];
+        m.exc = excitation::Excitation::Descriptor(Box::new(excitation::DescriptorSource {
+            source: exc.source.clone(),
+            tooth: exc.tooth.clone(),
+            k_mean: m.k_mean,
+        }));
+        m.km_external = matches!(exc.source, crate::excitation::MeshExcitation::Streamed)
+            || self.model.spec().meshes[mesh].stiffness_source
+                == crate::model::format::StiffnessSource::External;
+        if let (false, Some(c)) = (explicit_damping, exc.mesh_damping) {
+            m.c_m = c;
+        }
+        if self.expo.is_some() {
+            // The exponential method's matrices depend on the mesh; it needs a linear one.
+            match self.sys.linear_form() {
+                Ok((a, b)) => {
+                    let mut e = Exponential::new(a, b);
+                    let ac = &self.acoustics;
+                    e.set_output(|a| ac.source(a));
+                    self.expo = Some(Box::new(e));
+                }
+                Err(why) => {
+                    self.sys.meshes[mesh] = before;
+                    return Err(self.error(format!(
+                        "the exponential method needs a linear model: with this excitation {why}"
+                    )));
+                }
+            }
+        }
+        if self.stats.steps == 0 && self.stats.rejected == 0 {
+            self.start_from_static_state();
+        } else {
+            self.reclassify();
+            self.energy_jumps += self.sys.energy(self.t, &self.y) - e_before;
+            self.refresh();
+            self.fill_outputs();
+        }
+        Ok(())
+    }
+
+    /// The full state vector `[q, q', theta_p?, work integrals]`.
+    pub fn state(&self) -> &[f64] {
+        &self.y
+    }
+
+    /// Set the start time before the first `advance_to`.
+    pub fn set_time(&mut self, t: f64) {
+        self.t = t;
+        let inp = &mut self.sys.inputs;
+        for s in [
+            &mut inp.speed,
+            &mut inp.mesh_load,
+            &mut inp.drive_torque,
+            &mut inp.load_torque,
+        ] {
+            *s = inputs::Signal::constant(s.v, t);
+        }
+        for s in inp.te_ext.iter_mut().chain(inp.km_ext.iter_mut()) {
+            *s = inputs::Signal::constant(s.v, t);
+        }
+        self.begin();
+    }
+
+    /// Back to the state after `new()` (time 0, inputs from the model file).
+    pub fn reset(&mut self) {
+        if let Ok(s) = Simulator::new(&self.model, &self.options) {
+            *self = s;
+        }
+    }
+
+    /// Start from the given displacements and velocities at the current time (the work
+    /// integrals and the energy reference restart).
+    pub fn set_initial_state(&mut self, q: &[f64], v: &[f64]) -> Result<(), SimError> {
+        let n = self.sys.n();
+        if q.len() != n || v.len() != n {
+            return Err(self.error(format!(
+                "initial state needs {n} displacements and {n} velocities, got {} and {}",
+                q.len(),
+                v.len()
+            )));
+        }
+        if q.iter().chain(v).any(|x| !x.is_finite()) {
+            return Err(self.error("initial state is not finite".into()));
+        }
+        self.y[..n].copy_from_slice(q);
+        self.y[n..2 * n].copy_from_slice(v);
+        self.begin();
+        Ok(())
+    }
+
+    fn signal_mut(&mut self, input: Input) -> Option<&mut inputs::Signal> {
+        let inp = &mut self.sys.inputs;
+        match input {
+            Input::Speed => Some(&mut inp.speed),
+            Input::MeshLoad => Some(&mut inp.mesh_load),
+            Input::TeExt(i) => inp.te_ext.get_mut(i),
+            Input::KmExt(i) => inp.km_ext.get_mut(i),
+            Input::DriveTorque => Some(&mut inp.drive_torque),
+            Input::LoadTorque => Some(&mut inp.load_torque),
+        }
+    }
+
+    fn signal(&self, input: Input) -> Option<&inputs::Signal> {
+        let inp = &self.sys.inputs;
+        match input {
+            Input::Speed => Some(&inp.speed),
+            Input::MeshLoad => Some(&inp.mesh_load),
+            Input::TeExt(i) => inp.te_ext.get(i),
+            Input::KmExt(i) => inp.km_ext.get(i),
+            Input::DriveTorque => Some(&inp.drive_torque),
+            Input::LoadTorque => Some(&inp.load_torque),
+        }
+    }
+
+    /// Name of an input for messages.
+    fn input_name(&self, input: Input) -> String {
+        Self::input_specs(&self.model)
+            .into_iter()
+            .find(|s| s.input == input)
+            .map_or_else(|| format!("{input:?}"), |s| s.var.name)
+    }
+
+    /// Set an input from the current time on (its derivatives are cleared). Inputs the model
+    /// does not have are ignored; use `try_set_input` to get an error instead.
+    pub fn set_input(&mut self, input: Input, value: f64) {
+        let t = self.t;
+        self.change_input(
+            |s| {
+                s.set(value, t);
+                true
+            },
+            input,
+        );
+    }
+
+    /// `set_input` that refuses unknown inputs, non-finite values and a non-positive streamed
+    /// stiffness, naming the input.
+    pub fn try_set_input(&mut self, input: Input, value: f64) -> Result<(), SimError> {
+        self.check_input(input, value)?;
+        self.set_input(input, value);
+        Ok(())
+    }
+
+    fn check_input(&self, input: Input, value: f64) -> Result<(), SimError> {
+        if self.signal(input).is_none() {
+            return Err(self.error(format!("the model has no input {input:?}")));
+        }
+        if !value.is_finite() {
+            return Err(self.error(format!(
+                "input {} = {value} is not finite",
+                self.input_name(input)
+            )));
+        }
+        if matches!(input, Input::KmExt(_)) && value <= 0.0 {
+            return Err(self.error(format!(
+                "input {} = {value} must be a positive stiffness",
+                self.input_name(input)
+            )));
+        }
+        Ok(())
+    }
+
+    pub fn input(&self, input: Input) -> f64 {
+        self.signal(input).map_or(f64::NAN, |s| s.value(self.t))
+    }
+
+    /// Time derivative `order` (1 or 2) of an input, valid from the current time on (FMI
+    /// input interpolation: `value(t) = v + d1 (t - t0) + d2 (t - t0)^2 / 2`). Other orders and
+    /// inputs the model does not have are ignored; `try_set_input_derivative` reports them.
+    pub fn set_input_derivative(&mut self, input: Input, order: u32, value: f64) {
+        let t = self.t;
+        self.change_input(|s| s.set_derivative(order, value, t), input);
+    }
+
+    /// `set_input_derivative` that refuses unknown inputs, orders other than 1 and 2 and
+    /// non-finite values, naming the input.
+    pub fn try_set_input_derivative(
+        &mut self,
+        input: Input,
+        order: u32,
+        value: f64,
+    ) -> Result<(), SimError> {
+        if self.signal(input).is_none() {
+            return Err(self.error(format!("the model has no input {input:?}")));
+        }
+        let name = self.input_name(input);
+        if !(1..=2).contains(&order) {
+            return Err(self.error(format!(
+                "input {name}: derivative order {order} is not supported (1 or 2)"
+            )));
+        }
+        if !value.is_finite() {
+            return Err(self.error(format!("input {name}: derivative {value} is not finite")));
+        }
+        self.set_input_derivative(input, order, value);
+        Ok(())
+    }
+
+    /// Apply a change to one input; account the energy jump of streamed mesh inputs and any
+    /// contact change it causes.
+    fn change_input(&mut self, apply: impl FnOnce(&mut inputs::Signal) -> bool, input: Input) {
+        let e_before = self.sys.energy(self.t, &self.y);
+        if input == Input::Speed {
+            self.anchor_theta();
+        }
+        let changed = match self.signal_mut(input) {
+            Some(s) => apply(s),
+            None => false,
+        };
+        if !changed {
+            return;
+        }
+        if !self.sys.inputs_finite() {
+            // advance_to reports it; keep the outputs of the last valid state.
+            self.f0_valid = false;
+            return;
+        }
+        self.reclassify();
+        self.energy_jumps += self.sys.energy(self.t, &self.y) - e_before;
+        self.refresh();
+        self.fill_outputs();
+    }
+
+    /// Contact modes and clip states from the current state; counts contact changes.
+    fn reclassify(&mut self) {
+        for i in 0..self.sys.mode.len() {
+            if !self.sys.has_boundaries(i) {
+                continue;
+            }
+            let m = self.sys.classify(i, self.t, &self.y);
+            if m != self.sys.mode[i] {
+                self.sys.mode[i] = m;
+                self.count_event(i);
+                if i < self.sys.sliding.len() {
+                    self.sys.sliding[i] = false;
+                }
+            }
+        }
+        for j in 0..self.sys.meshes.len() {
+            self.sys.clipped[j] = self.sys.classify_clip(j, self.t, &self.y);
+        }
+    }
+
+    /// Clip states of the first 64 meshes as bits (stall detection).
+    fn clip_bits(&self) -> u64 {
+        self.sys
+            .clipped
+            .iter()
+            .take(64)
+            .enumerate()
+            .fold(0, |a, (j, &c)| a | (u64::from(c) << j))
+    }
+
+    fn count_event(&mut self, i: usize) {
+        self.contact_events[i] += 1;
+        self.stats.events += 1;
+        self.last_event = Some((self.t, i));
+    }
+
+    fn error(&self, reason: String) -> SimError {
+        SimError {
+            time: self.t,
+            reason,
+        }
+    }
+
+    fn check_inputs(&self) -> Result<(), SimError> {
+        for spec_input in [
+            Input::Speed,
+            Input::MeshLoad,
+            Input::DriveTorque,
+            Input::LoadTorque,
+        ] {
+            if let Some(s) = self.signal(spec_input) {
+                if !s.is_finite() {
+                    return Err(self.error(format!(
+                        "input {} is not finite",
+                        self.input_name(spec_input)
+                    )));
+                }
+            }
+        }
+        for j in 0..self.sys.meshes.len() {
+            if !self.sys.inputs.te_ext[j].is_finite() {
+                return Err(self.error(format!(
+                    "input {} is not finite",
+                    self.input_name(Input::TeExt(j))
+                )));
+            }
+            let km = &self.sys.inputs.km_ext[j];
+            if !km.is_finite() || (self.sys.meshes[j].km_external && km.value(self.t) <= 0.0) {
+                return Err(self.error(format!(
+                    "input {} must be a finite positive stiffness",
+                    self.input_name(Input::KmExt(j))
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    /// Integrate to `t_end`, locating every contact event on the way. Steps end exactly at
+    /// `t_end`. Allocates nothing.
+    pub fn advance_to(&mut self, t_end: f64) -> Result<(), SimError> {
+        // A stop time behind the current one by rounding (a master's accumulated grid) is a no-op.
+        let slack = 1e-12 * self.t.abs().max(1.0);
+        if !t_end.is_finite() || t_end < self.t - slack {
+            return Err(self.error(format!(
+                "cannot advance to t = {t_end} s (current time {} s)",
+                self.t
+            )));
+        }
+        self.check_inputs()?;
+        if !self.f0_valid {
+            self.refresh();
+        }
+        if self.expo.is_some() {
+            self.advance_exponential(t_end);
+            self.fill_outputs();
+            return Ok(());
+        }
+        let span = t_end - self.t;
+        let max_steps = 1_000_000 + 100 * (span / self.options.max_step).ceil() as u64;
+        let mut steps = 0u64;
+        while self.t < t_end {
+            steps += 1;
+            if steps > max_steps {
+                return Err(self.error(format!("more than {max_steps} steps for {span} s")));
+            }
+            self.step_towards(t_end)?;
+        }
+        self.fill_outputs();
+        Ok(())
+    }
+
+    /// Exponential method: equal steps of at most `max_step` that end exactly at `t_end`.
+    fn advance_exponential(&mut self, t_end: f64) {
+        let span = t_end - self.t;
+        if span <= 0.0 {
+            return;
+        }
+        let m = (span / self.options.max_step * (1.0 - 1e-9))
+            .ceil()
+            .max(1.0);
+        let h = span / m;
+        if let Some(e) = self.expo.as_mut() {
+            e.prepare(h);
+        }
+        let t_start = self.t;
+        for k in 1..=m as u64 {
+            let t1 = if k == m as u64 {
+                t_end
+            } else {
+                t_start + k as f64 * h
+            };
+            self.exponential_step(t1);
+        }
+    }
+
+    /// One exponential step from `self.t` to `t1` (the propagators are prepared).
+    fn exponential_step(&mut self, t1: f64) {
+        let Some(ex) = self.expo.take() else { return };
+        let (t0, h) = (self.t, t1 - self.t);
+        let (n, nm, acc) = (self.sys.n(), ex.meshes(), self.sys.layout.acc);
+        // Excitation at the nodes: a zero structure state carrying theta_p.
+        self.y_ev.fill(0.0);
+        let mut theta = [0.0; exponential::Q];
+        for (i, c) in exponential::NODES.iter().enumerate() {
+            let ti = t0 + c * h;
+            theta[i] = self.theta_at(ti);
+            if let Some(it) = self.sys.layout.theta {
+                self.y_ev[it] = theta[i];
+            }
+            for j in 0..nm {
+                let s = self.sys.mesh_at_rest(j, ti, &self.y_ev);
+                self.node_exc[i * nm + j] = s;
+                self.w_nodes[i * nm + j] = s.w;
+            }
+        }
+        self.w_z[..2 * n].copy_from_slice(&self.y[..2 * n]);
+        ex.coefficients(&self.w_nodes, &mut self.w_z[2 * n..]);
+        // Work integrals (Gauss quadrature of the powers) and receiver source at the nodes.
+        let mut work = [0.0; system::N_WORK];
+        for (i, (c, wt)) in exponential::NODES
+            .iter()
+            .zip(exponential::WEIGHTS)
+            .enumerate()
+        {
+            let ti = t0 + c * h;
+            ex.apply(i, &self.w_z, &mut self.y_ev);
+            let exc = &self.node_exc[i * nm..(i + 1) * nm];
+            let p = self.sys.linear_powers(&self.y_ev, exc);
+            for (w, p) in work.iter_mut().zip(p) {
+                *w += wt * h * p;
+            }
+            let w = self.w_nodes[i * nm..(i + 1) * nm].iter().copied();
+            let src = ex.output(&self.y_ev[..2 * n], w);
+            let sv = self.acoustics.source(&self.y_ev[n..2 * n]);
+            if let Some(it) = self.sys.layout.theta {
+                self.y_ev[it] = theta[i];
+            }
+            let period = self.period(ti, &self.y_ev);
+            self.acoustics.advance(ti, src, sv, period);
+        }
+        ex.apply(exponential::Q, &self.w_z, &mut self.y_ev);
+        self.expo = Some(ex);
+        self.y[..2 * n].copy_from_slice(&self.y_ev[..2 * n]);
+        for (y, w) in self.y[acc..].iter_mut().zip(work) {
+            *y += w;
+        }
+        self.t = t1;
+        self.pin_theta();
+        self.stats.steps += 1;
+        self.sys.rhs(t1, &self.y, self.stepper.f0_mut());
+        let src = self.acoustics.source(&self.stepper.f0()[n..]);
+        let sv = self.acoustics.source(&self.y[n..2 * n]);
+        let period = self.period(self.t, &self.y);
+        self.acoustics.advance(self.t, src, sv, period);
+    }
+
+    /// One attempted step towards `t_end` (accepted, rejected, or cut at an event).
+    fn step_towards(&mut self, t_end: f64) -> Result<(), SimError> {
+        let t = self.t;
+        let remaining = t_end - t;
+        let mut h = self.h_next.min(self.options.max_step);
+        // Stretch by up to 0.1 % rather than leave a sliver of a step before the stop time.
+        let last = h >= remaining * (1.0 - 1e-3);
+        if last {
+            h = remaining;
+        }
+        let h_min = 1e-14 * t.abs().max(1.0);
+        if h < h_min && !last {
+            return Err(self.error(format!("step size {h:e} s underflows (stiff or discontinuous dynamics; try the implicit method or looser tolerances)")));
+        }
+        let order = self.stepper.error_order();
+        let err = match self.stepper.attempt(&self.sys, t, &self.y, h) {
+            Attempt::NoConvergence => f64::INFINITY,
+            Attempt::Error(e) => e,
+        };
+        if err > 1.0 {
+            self.stats.rejected += 1;
+            self.h_next = if err.is_finite() {
+                self.ctrl.propose(h, err, order, false)
+            } else {
+                0.25 * h
+            };
+            if self.h_next < h_min {
+                let why = if err.is_finite() {
+                    "step size underflow"
+                } else {
+                    "the state became non-finite (or Newton failed) at every step size"
+                };
+                return Err(self.error(format!("{why} at h = {:e} s", self.h_next)));
+            }
+            return Ok(());
+        }
+        let proposal = self.ctrl.propose(h, err, order, true);
+        let t_new = if last { t_end } else { t + h };
+        self.sys
+            .eval_roots(t + h, self.stepper.y_new(), &mut self.roots_new);
+        let crossed = (0..self.roots_new.len())
+            .any(|i| (self.roots_prev[i] > 0.0) != (self.roots_new[i] > 0.0));
+        self.stats.steps += 1;
+        if crossed {
+            self.stepper.prepare_dense(&self.sys, t, &self.y, h);
+            let theta = self.earliest_root(t, h);
+            self.h_next = proposal;
+            return self.take_event(t + theta * h, theta);
+        }
+        self.stalled = 0;
+        self.stepper.accept();
+        self.y.copy_from_slice(self.stepper.y_new());
+        self.t = t_new;
+        self.pin_theta();
+        self.roots_prev.copy_from_slice(&self.roots_new);
+        // A step cut short by the stop time says little about the next one.
+        self.h_next = if last {
+            proposal.max(self.h_next)
+        } else {
+            proposal
+        };
+        let n = self.sys.n();
+        let src = self.acoustics.source(&self.stepper.f0()[n..]);
+        let sv = self.acoustics.source(&self.y[n..2 * n]);
+        let period = self.period(self.t, &self.y);
+        self.acoustics.advance(self.t, src, sv, period);
+        Ok(())
+    }
+
+    /// Fraction of the attempted step at which the first root lies (on the dense output).
+    fn earliest_root(&mut self, t: f64, h: f64) -> f64 {
+        let tol = (4.0 * f64::EPSILON * t.abs().max(h) / h).max(1e-13);
+        let mut best = f64::INFINITY;
+        for i in 0..self.roots_new.len() {
+            let (a, b) = (self.roots_prev[i], self.roots_new[i]);
+            if (a > 0.0) == (b > 0.0) {
+                continue;
+            }
+            let r = self.sys.roots[i];
+            let (sys, stepper, y) = (&self.sys, &self.stepper, &mut self.y_ev);
+            let f = |th: f64| {
+                stepper.dense(th, y);
+                sys.root_value(r, t + th * h, y)
+            };
+            let th = events::illinois(f, 0.0, a, 1.0, b, tol);
+            best = best.min(th);
+        }
+        best
+    }
+
+    /// Cut the step at the located root: state from the dense output, switch the element's
+    /// mode, restart the stepper.
+    fn take_event(&mut self, t_ev: f64, theta: f64) -> Result<(), SimError> {
+        self.stepper.dense(theta, &mut self.y_ev);
+        let n = self.sys.n();
+        // The acoustic source up to the event uses the old mode (left limit).
+        self.sys.rhs(t_ev, &self.y_ev, &mut self.f_ev);
+        let src_left = self.acoustics.source(&self.f_ev[n..]);
+        let sv = self.acoustics.source(&self.y_ev[n..2 * n]);
+        let period = self.period(t_ev, &self.y_ev);
+        self.acoustics.advance(t_ev, src_left, sv, period);
+        let no_progress = 1e-15 * self.t.abs().max(1.0) + 1e-9 * self.options.max_step.min(1e-3);
+        let stalled = t_ev - self.t <= no_progress;
+        if stalled {
+            self.stalled += 1;
+            if self.stalled > MAX_STALLED_EVENTS {
+                return Err(self.error(format!("{MAX_STALLED_EVENTS} contact changes without time progress (chattering contact)")));
+            }
+        } else {
+            self.stalled = 0;
+        }
+        self.y.copy_from_slice(&self.y_ev);
+        self.t = t_ev;
+        self.pin_theta();
+        // Every element is re-classified: roots that coincide (a flank and the clip of an
+        // undamped mesh) switch together.
+        let modes_before = self.stats.events;
+        let clip_before = self.clip_bits();
+        self.reclassify();
+        if stalled && self.stalled >= 2 && self.stats.events == modes_before {
+            // The clip switches back and forth without progress: the unclipped force slides
+            // along zero; apply the clip continuously there.
+            let clip_after = self.clip_bits();
+            for j in 0..self.sys.meshes.len() {
+                if (clip_before >> j) & 1 != (clip_after >> j) & 1 || self.stalled >= 4 {
+                    self.sys.sliding[j] = self.sys.mode[j] != 0;
+                    self.sys.clipped[j] = false;
+                }
+            }
+        }
+        self.refresh();
+        let src = self.acoustics.source(&self.stepper.f0()[n..]);
+        self.acoustics.jump(src);
+        Ok(())
+    }
+
+    /// First mesh's phase in mesh periods (a 1 ms clock without meshes).
+    fn period(&self, t: f64, y: &[f64]) -> f64 {
+        if self.sys.meshes.is_empty() {
+            return t * 1000.0;
+        }
+        self.sys.phase(0, t, y).0 / std::f64::consts::TAU
+    }
+
+    fn fill_outputs(&mut self) {
+        let n = self.sys.n();
+        let (t, y) = (self.t, &self.y);
+        let f = self.stepper.f0();
+        let o = &mut self.outputs;
+        let mut k = 0;
+        let mut push = |v: f64| {
+            o[k] = v;
+            k += 1;
+        };
+        for i in 0..n {
+            push(y[i]);
+            push(y[n + i]);
+            push(f[n + i]);
+        }
+        for j in 0..self.sys.meshes.len() {
+            let s = self.sys.mesh_state(j, t, y);
+            push(s.delta);
+            push(s.x);
+            push(s.fm);
+            push(f64::from(s.contact));
+            push(self.contact_events[j] as f64);
+        }
+        for j in 0..self.sys.bearings.len() {
+            push(self.sys.bearing_output(j, y));
+        }
+        for r in 0..self.acoustics.receivers() {
+            push(self.acoustics.pressure(r, t));
+            push(self.acoustics.spl_fast(r));
+            push(self.acoustics.spl_steady(r));
+        }
+        let w = &y[self.sys.layout.acc..];
+        let e = self.sys.energy(t, y);
+        push(e);
+        push(w[W_EXT]);
+        push(w[W_PARAM]);
+        push(w[W_TE]);
+        push(w[D_STRUCT]);
+        push(w[D_MESH]);
+        let supplied =
+            w[W_EXT] + w[W_PARAM] + w[W_TE] - w[D_STRUCT] - w[D_MESH] + self.energy_jumps;
+        push(e - self.e0 - supplied);
+    }
+
+    /// Current outputs in the order of `output_specs` (Integer outputs as whole numbers).
+    pub fn outputs(&self) -> &[f64] {
+        &self.outputs
+    }
+
+    /// Time derivative `order` of output `index` where it follows from the state: of every
+    /// `_u` (orders 1, 2), `_v` (order 1) and `_dte` (order 1). `None` otherwise.
+    pub fn output_derivative(&self, index: usize, order: u32) -> Option<f64> {
+        let n = self.sys.n();
+        let f = self.stepper.f0();
+        if index < 3 * n {
+            let (i, which) = (index / 3, index % 3);
+            return match (which, order) {
+                (0, 1) => Some(self.y[n + i]),
+                (0, 2) | (1, 1) => Some(f[n + i]),
+                _ => None,
+            };
+        }
+        let m = index - 3 * n;
+        if m < 5 * self.sys.meshes.len() && m.is_multiple_of(5) && order == 1 {
+            return Some(self.sys.mesh_state(m / 5, self.t, &self.y).delta_d);
+        }
+        None
+    }
+
+    /// Versioned byte form of the complete state.
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let mut w = Writer::default();
+        w.buf.extend_from_slice(state_io::MAGIC);
+        w.buf.extend_from_slice(&state_io::VERSION.to_le_bytes());
+        w.u64(fingerprint(&self.model));
+        w.u64(self.options.method.code() as u64);
+        w.f64(self.options.rtol);
+        w.f64(self.options.atol);
+        w.f64(self.options.max_step);
+        w.f64(self.t);
+        w.f64s(&self.y);
+        w.f64s(self.stepper.f0());
+        w.u64(u64::from(self.f0_valid));
+        w.i8s(&self.sys.mode);
+        let clipped: Vec<i8> = self.sys.clipped.iter().map(|&c| i8::from(c)).collect();
+        w.i8s(&clipped);
+        let sliding: Vec<i8> = self.sys.sliding.iter().map(|&c| i8::from(c)).collect();
+        w.i8s(&sliding);
+        w.f64s(&self.roots_prev);
+        let inp = &self.sys.inputs;
+        let signals = [inp.speed, inp.mesh_load, inp.drive_torque, inp.load_torque];
+        for s in signals.iter().chain(&inp.te_ext).chain(&inp.km_ext) {
+            w.f64s(&[s.v, s.d1, s.d2, s.t0]);
+        }
+        w.f64(self.h_next);
+        w.f64(self.ctrl.err_old);
+        for &c in &self.contact_events {
+            w.u64(c);
+        }
+        w.f64(self.e0);
+        w.f64(self.energy_jumps);
+        w.u64(self.stats.steps);
+        w.u64(self.stats.rejected);
+        w.u64(self.stats.events);
+        match self.last_event {
+            Some((t, i)) => {
+                w.u64(1);
+                w.f64(t);
+                w.u64(i as u64);
+            }
+            None => w.u64(0),
+        }
+        w.u64(u64::from(self.stalled));
+        w.f64(self.theta_anchor);
+        w.f64(self.expo.as_ref().map_or(f64::NAN, |e| e.step_length()));
+        self.acoustics.write(&mut w);
+        w.buf
+    }
+
+    /// Restore a state written by `to_bytes` for the same model (solver options included).
+    /// On error nothing changes.
+    pub fn restore_bytes(&mut self, bytes: &[u8]) -> Result<(), SimError> {
+        let restored = self
+            .read_state(bytes)
+            .map_err(|reason| self.error(format!("cannot restore the state: {reason}")))?;
+        *self = restored;
+        Ok(())
+    }
+
+    fn read_state(&self, bytes: &[u8]) -> Result<Simulator, String> {
+        let mut r = Reader::new(bytes);
+        if r.take(4)? != state_io::MAGIC {
+            return Err("not a GearboxNVH state".into());
+        }
+        let v = r.take(2)?;
+        let version = u16::from_le_bytes([v[0], v[1]]);
+        if version != state_io::VERSION {
+            return Err(format!(
+                "state format version {version}, this build reads {}",
+                state_io::VERSION
+            ));
+        }
+        if r.u64()? != fingerprint(&self.model) {
+            return Err("the state belongs to a different model or parameter set".into());
+        }
+        let code = r.u64()?;
+        let method = i64::try_from(code)
+            .ok()
+            .and_then(Method::from_code)
+            .ok_or_else(|| format!("unknown method code {code}"))?;
+        let options = SolverOptions {
+            method,
+            rtol: r.f64()?,
+            atol: r.f64()?,
+            max_step: r.f64()?,
+        };
+        let mut s = if options == self.options {
+            self.clone()
+        } else {
+            Simulator::new(&self.model, &options).map_err(|e| e.reason)?
+        };
+        s.t = r.f64()?;
+        r.f64s_into(&mut s.y, "state vector")?;
+        r.f64s_into(s.stepper.f0_mut(), "derivative")?;
+        s.f0_valid = r.u64()? == 1;
+        r.i8s_into(&mut s.sys.mode, "contact modes")?;
+        let mut clipped = vec![0i8; s.sys.clipped.len()];
+        r.i8s_into(&mut clipped, "clip states")?;
+        for (c, &v) in s.sys.clipped.iter_mut().zip(&clipped) {
+            *c = v != 0;
+        }
+        r.i8s_into(&mut clipped, "sliding states")?;
+        for (c, &v) in s.sys.sliding.iter_mut().zip(&clipped) {
+            *c = v != 0;
+        }
+        r.f64s_into(&mut s.roots_prev, "root values")?;
+        let mut sig = [0.0; 4];
+        let inp = &mut s.sys.inputs;
+        let fixed = [
+            &mut inp.speed,
+            &mut inp.mesh_load,
+            &mut inp.drive_torque,
+            &mut inp.load_torque,
+        ];
+        for x in fixed
+            .into_iter()
+            .chain(inp.te_ext.iter_mut())
+            .chain(inp.km_ext.iter_mut())
+        {
+            r.f64s_into(&mut sig, "input")?;
+            *x = inputs::Signal {
+                v: sig[0],
+                d1: sig[1],
+                d2: sig[2],
+                t0: sig[3],
+            };
+        }
+        s.h_next = r.f64()?;
+        s.ctrl.err_old = r.f64()?;
+        for c in s.contact_events.iter_mut() {
+            *c = r.u64()?;
+        }
+        s.e0 = r.f64()?;
+        s.energy_jumps = r.f64()?;
+        s.stats = Stats {
+            steps: r.u64()?,
+            rejected: r.u64()?,
+            events: r.u64()?,
+        };
+        s.last_event = match r.u64()? {
+            0 => None,
+            _ => Some((r.f64()?, r.u64()? as usize)),
+        };
+        s.stalled = r.u64()? as u32;
+        s.theta_anchor = r.f64()?;
+        let h = r.f64()?;
+        if let Some(e) = s.expo.as_mut() {
+            if h > 0.0 && h.is_finite() {
+                e.set_step_length(h);
+            }
+        }
+        s.acoustics.read(&mut r)?;
+        if !r.finished() {
+            return Err("trailing bytes after the state".into());
+        }
+        s.fill_outputs();
+        Ok(s)
+    }
+}
+
+/// Identifies the model (all values) a state belongs to.
+fn fingerprint(model: &Model) -> u64 {
+    use sha2::{Digest, Sha256};
+    let text = serde_json::to_string(model.spec()).unwrap_or_default();
+    let d = Sha256::digest(text.as_bytes());
+    u64::from_le_bytes([d[0], d[1], d[2], d[3], d[4], d[5], d[6], d[7]])
+}
+
+fn real(name: &str, unit: &'static str, description: &str) -> VariableSpec {
+    VariableSpec {
+        name: name.into(),
+        unit,
+        description: description.into(),
+        kind: ValueKind::Real,
+    }
+}
+
+fn integer(name: &str, description: &str) -> VariableSpec {
+    VariableSpec {
+        name: name.into(),
+        unit: "",
+        description: description.into(),
+        kind: ValueKind::Integer,
+    }
+}

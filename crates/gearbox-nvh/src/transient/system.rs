@@ -1,0 +1,845 @@
+//! The transient equations of docs/model.md section 2 as a first-order system
+//! `y' = f(t, y)` for a fixed contact mode, with the root functions whose sign changes are
+//! the contact events, and the energy of the state.
+//!
+//! State layout: `[q (n), q' (n), theta_p (speed-driven models only), work integrals (5)]`.
+//! Contact modes (`mode`) are discrete state: between events the right-hand side is smooth,
+//! because each element keeps the force law of its current mode (continued past the boundary
+//! until the event is located).
+
+use super::excitation::Excitation;
+use super::inputs::Signal;
+use crate::model::format::{CoordinateKind, Drive, StiffnessSource};
+use crate::model::Model;
+use nalgebra::DMatrix;
+use std::f64::consts::PI;
+
+/// Offsets of the work integrals after `acc` in the state.
+pub const W_EXT: usize = 0;
+pub const W_PARAM: usize = 1;
+pub const W_TE: usize = 2;
+pub const D_STRUCT: usize = 3;
+pub const D_MESH: usize = 4;
+pub const N_WORK: usize = 5;
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Layout {
+    pub n: usize,
+    /// Index of theta_p (speed-driven models).
+    pub theta: Option<usize>,
+    /// First work integral.
+    pub acc: usize,
+    pub len: usize,
+    /// Components under error control (the work integrals are quadratures of the others).
+    pub n_err: usize,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PhaseSource {
+    /// `theta_p` integrated from the speed input.
+    Speed,
+    /// The angle of a rotational coordinate.
+    Coordinate(usize),
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct MeshModel {
+    pub name: String,
+    /// Non-zero entries of the line-of-action row G.
+    pub g: Vec<(usize, f64)>,
+    pub k_mean: f64,
+    pub c_m: f64,
+    pub backlash: f64,
+    pub z_p: f64,
+    pub z_g: f64,
+    pub phase: PhaseSource,
+    /// The gear's rotational coordinate (tooth-indexed data in torque-driven models).
+    pub gear_coordinate: Option<usize>,
+    pub exc: Excitation,
+    pub force_amp: f64,
+    pub force_order: f64,
+    pub force_phase: f64,
+    pub km_external: bool,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct BearingModel {
+    pub name: String,
+    pub a: Option<usize>,
+    pub b: Option<usize>,
+    pub k: f64,
+    pub clearance: f64,
+    pub exponent: f64,
+    /// Linear without clearance: kept in K_s.
+    pub linear: bool,
+}
+
+/// Everything a master can change between communication points.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Inputs {
+    /// rpm
+    pub speed: Signal,
+    pub mesh_load: Signal,
+    pub te_ext: Vec<Signal>,
+    pub km_ext: Vec<Signal>,
+    pub drive_torque: Signal,
+    pub load_torque: Signal,
+}
+
+/// Mesh quantities at one state, in the current contact mode.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct MeshState {
+    pub delta: f64,
+    pub delta_d: f64,
+    pub phi: f64,
+    pub x: f64,
+    pub xd: f64,
+    pub g: f64,
+    pub k: f64,
+    /// dk_m/dt
+    pub kd: f64,
+    /// de/dt (internal TE and streamed TE)
+    pub e_rate: f64,
+    pub fm: f64,
+    /// The force law before the no-pull clip.
+    pub raw: f64,
+    pub fdamp: f64,
+    /// Static load plus equivalent harmonic force, N.
+    pub fext: f64,
+    pub contact: i8,
+}
+
+/// A mesh at zero deflection (linear models): `x = -e`, `xd = -de/dt`, the external force,
+/// the stiffness and the excitation `w = F_ext + k_m e + c_m e'`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct MeshRest {
+    pub x: f64,
+    pub xd: f64,
+    pub fext: f64,
+    pub k: f64,
+    pub w: f64,
+}
+
+/// Excitation values of one mesh at one state.
+#[derive(Debug, Clone, Copy)]
+struct MeshExc {
+    phi: f64,
+    e: f64,
+    e_rate: f64,
+    k: f64,
+    kd: f64,
+}
+
+/// What a root function watches: element `mode_index`, upper or lower boundary, or (`push`)
+/// the sign of a mesh's unclipped contact force (the no-pull clip switches there).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RootFn {
+    pub mode_index: usize,
+    pub upper: bool,
+    pub push: bool,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct System {
+    pub layout: Layout,
+    pub names: Vec<String>,
+    pub m_diag: Vec<f64>,
+    minv: Vec<f64>,
+    /// Row-major n x n.
+    k_s: Vec<f64>,
+    c_s: Vec<f64>,
+    pub meshes: Vec<MeshModel>,
+    pub bearings: Vec<BearingModel>,
+    /// (pinion, gear) coordinates carrying drive and load torque.
+    pub torque: Option<(usize, usize)>,
+    pub inputs: Inputs,
+    /// Contact mode per mesh, then per bearing: 1, 0, -1.
+    pub mode: Vec<i8>,
+    /// Per mesh: in contact but the damping would pull, so the force is clipped to zero.
+    pub clipped: Vec<bool>,
+    /// Per mesh: the unclipped force slides along zero (the clip would switch at every step);
+    /// the clip is then applied continuously, without events, until the contact mode changes.
+    pub sliding: Vec<bool>,
+    pub roots: Vec<RootFn>,
+    /// Per state component: absolute and relative tolerance weights.
+    pub atol: Vec<f64>,
+    pub rtol: Vec<f64>,
+}
+
+impl System {
+    pub fn new(model: &Model, rtol: f64, atol: f64) -> System {
+        let spec = model.spec();
+        let s = model.structure();
+        let n = s.dof();
+        let speed_driven = spec.operating.drive == Drive::Speed;
+        let theta = speed_driven.then_some(2 * n);
+        let acc = 2 * n + usize::from(speed_driven);
+        let layout = Layout {
+            n,
+            theta,
+            acc,
+            len: acc + N_WORK,
+            n_err: acc,
+        };
+        let meshes: Vec<MeshModel> = spec
+            .meshes
+            .iter()
+            .zip(&s.meshes)
+            .map(|(m, row)| MeshModel {
+                name: m.name.clone(),
+                g: (0..n)
+                    .filter(|&i| row.g[i] != 0.0)
+                    .map(|i| (i, row.g[i]))
+                    .collect(),
+                k_mean: row.k_mean,
+                c_m: row.c_mesh,
+                backlash: m.backlash,
+                z_p: f64::from(m.pinion.teeth),
+                z_g: f64::from(m.gear.teeth),
+                gear_coordinate: (spec.coordinates[row.gear].kind == CoordinateKind::Rotational)
+                    .then_some(row.gear),
+                phase: if speed_driven {
+                    PhaseSource::Speed
+                } else {
+                    PhaseSource::Coordinate(row.pinion)
+                },
+                exc: Excitation::from_mesh(m),
+                force_amp: m.excitation.force_amp,
+                force_order: f64::from(m.excitation.order),
+                force_phase: m.excitation.phase,
+                km_external: m.stiffness_source == StiffnessSource::External,
+            })
+            .collect();
+        let mut k_s = s.k_s.clone();
+        let bearings: Vec<BearingModel> = spec
+            .bearings
+            .iter()
+            .map(|b| {
+                let a = s.index_of(&b.from);
+                let bb = s.index_of(&b.to);
+                let linear = b.clearance == 0.0 && b.exponent == 1.0;
+                if !linear {
+                    remove_link(&mut k_s, a, bb, b.stiffness);
+                }
+                BearingModel {
+                    name: b.name.clone(),
+                    a,
+                    b: bb,
+                    k: b.stiffness,
+                    clearance: b.clearance,
+                    exponent: b.exponent,
+                    linear,
+                }
+            })
+            .collect();
+        let torque = (!speed_driven).then(|| (s.meshes[0].pinion, s.meshes[0].gear));
+        let mut roots = Vec::new();
+        for (j, m) in meshes.iter().enumerate() {
+            if m.backlash > 0.0 {
+                for (upper, push) in [(true, false), (false, false), (true, true)] {
+                    roots.push(RootFn {
+                        mode_index: j,
+                        upper,
+                        push,
+                    });
+                }
+            }
+        }
+        for (j, b) in bearings.iter().enumerate() {
+            if b.clearance > 0.0 {
+                let mode_index = meshes.len() + j;
+                for upper in [true, false] {
+                    roots.push(RootFn {
+                        mode_index,
+                        upper,
+                        push: false,
+                    });
+                }
+            }
+        }
+        let (atol_v, rtol_v) = tolerances(model, &layout, rtol, atol);
+        let row_major = |m: &nalgebra::DMatrix<f64>| {
+            let mut v = vec![0.0; n * n];
+            for i in 0..n {
+                for j in 0..n {
+                    v[i * n + j] = m[(i, j)];
+                }
+            }
+            v
+        };
+        let m_diag: Vec<f64> = (0..n).map(|i| s.m[(i, i)]).collect();
+        let op = &spec.operating;
+        let nm = meshes.len();
+        System {
+            layout,
+            names: s.names.clone(),
+            minv: m_diag.iter().map(|m| 1.0 / m).collect(),
+            m_diag,
+            k_s: row_major(&k_s),
+            c_s: row_major(&s.c_s),
+            inputs: Inputs {
+                speed: Signal::constant(op.speed_rpm, 0.0),
+                mesh_load: Signal::constant(op.mesh_load, 0.0),
+                te_ext: vec![Signal::constant(0.0, 0.0); nm],
+                km_ext: meshes
+                    .iter()
+                    .map(|m| Signal::constant(m.k_mean, 0.0))
+                    .collect(),
+                drive_torque: Signal::constant(op.drive_torque, 0.0),
+                load_torque: Signal::constant(op.load_torque, 0.0),
+            },
+            mode: vec![0; nm + bearings.len()],
+            clipped: vec![false; nm],
+            sliding: vec![false; nm],
+            meshes,
+            bearings,
+            torque,
+            roots,
+            atol: atol_v,
+            rtol: rtol_v,
+        }
+    }
+
+    pub fn inputs_finite(&self) -> bool {
+        let i = &self.inputs;
+        [i.speed, i.mesh_load, i.drive_torque, i.load_torque]
+            .iter()
+            .chain(&i.te_ext)
+            .chain(&i.km_ext)
+            .all(|s| s.is_finite())
+    }
+
+    pub fn n(&self) -> usize {
+        self.layout.n
+    }
+
+    /// Pinion speed input, rad/s.
+    #[inline]
+    pub fn omega(&self, t: f64) -> f64 {
+        self.inputs.speed.value(t) * (PI / 30.0)
+    }
+
+    #[inline]
+    fn delta(&self, j: usize, y: &[f64]) -> (f64, f64) {
+        let n = self.layout.n;
+        let mut d = 0.0;
+        let mut dd = 0.0;
+        for &(i, gi) in &self.meshes[j].g {
+            d += gi * y[i];
+            dd += gi * y[n + i];
+        }
+        (d, dd)
+    }
+
+    /// Mesh phase and its rate, rad and rad/s.
+    #[inline(always)]
+    pub fn phase(&self, j: usize, t: f64, y: &[f64]) -> (f64, f64) {
+        let m = &self.meshes[j];
+        match m.phase {
+            PhaseSource::Speed => {
+                let th = self.layout.theta.map_or(0.0, |i| y[i]);
+                (m.z_p * th, m.z_p * self.omega(t))
+            }
+            PhaseSource::Coordinate(i) => (m.z_p * y[i], m.z_p * y[self.layout.n + i]),
+        }
+    }
+
+    /// Relative mesh displacement `x = delta - e` (cheap: for root functions).
+    #[inline]
+    fn mesh_x(&self, j: usize, t: f64, y: &[f64]) -> f64 {
+        let (d, _) = self.delta(j, y);
+        d - self.mesh_e(j, t, y).e
+    }
+
+    /// Pinion and gear angles and rates for tooth-indexed data: the coordinates' own angles in
+    /// torque-driven models, rigid kinematics from theta_p otherwise.
+    #[inline]
+    fn shaft_angles(&self, j: usize, t: f64, y: &[f64]) -> [f64; 4] {
+        let m = &self.meshes[j];
+        let n = self.layout.n;
+        match (m.phase, m.gear_coordinate) {
+            (PhaseSource::Coordinate(p), Some(g)) => [y[p], y[n + p], y[g], y[n + g]],
+            _ => {
+                let (phi, phid) = self.phase(j, t, y);
+                let (tp, wp) = (phi / m.z_p, phid / m.z_p);
+                [tp, wp, tp * m.z_p / m.z_g, wp * m.z_p / m.z_g]
+            }
+        }
+    }
+
+    /// Phase, `e`, `de/dt`, `k_m`, `dk_m/dt` of mesh `j`: the periodic source, tooth-indexed
+    /// errors and the streamed inputs.
+    #[inline(always)]
+    fn mesh_e(&self, j: usize, t: f64, y: &[f64]) -> MeshExc {
+        let m = &self.meshes[j];
+        let (phi, phid) = self.phase(j, t, y);
+        let load = if j == 0 {
+            self.inputs.mesh_load.value(t)
+        } else {
+            0.0
+        };
+        let ex = m.exc.eval(phi, load);
+        let te = &self.inputs.te_ext[j];
+        let mut e = ex.e + te.value(t);
+        let mut e_rate = ex.de * phid + te.rate(t);
+        if m.exc.has_tooth() {
+            let a = self.shaft_angles(j, t, y);
+            if let Some((v, dp, dg)) = m.exc.tooth(a[0], a[2]) {
+                e += v;
+                e_rate += dp * a[1] + dg * a[3];
+            }
+        }
+        let (k, kd) = if m.km_external {
+            let s = &self.inputs.km_ext[j];
+            (s.value(t), s.rate(t))
+        } else {
+            (m.k_mean * ex.k_rel, m.k_mean * ex.dk_rel * phid)
+        };
+        MeshExc {
+            phi,
+            e,
+            e_rate,
+            k,
+            kd,
+        }
+    }
+
+    /// Mesh state in contact mode `mode`, with the no-pull clip active or not.
+    #[inline]
+    pub fn mesh_state_in(&self, j: usize, t: f64, y: &[f64], mode: i8, clipped: bool) -> MeshState {
+        let m = &self.meshes[j];
+        let (delta, delta_d) = self.delta(j, y);
+        let MeshExc {
+            phi,
+            e,
+            e_rate,
+            k,
+            kd,
+        } = self.mesh_e(j, t, y);
+        let x = delta - e;
+        let xd = delta_d - e_rate;
+        let b = m.backlash;
+        let (g, gd, contact) = if b == 0.0 {
+            (x, 1.0, if x >= 0.0 { 1 } else { -1 })
+        } else {
+            match mode {
+                1 => (x, 1.0, 1),
+                -1 => (x + b, 1.0, -1),
+                _ => (0.0, 0.0, 0),
+            }
+        };
+        let raw = k * g + m.c_m * gd * xd;
+        // Contact cannot pull. The clip is a discrete state switched at the roots of `raw`, so
+        // the force law stays smooth between events (no kink for the error control).
+        let fm = if b > 0.0 && contact != 0 && self.sliding[j] {
+            if contact == 1 {
+                raw.max(0.0)
+            } else {
+                raw.min(0.0)
+            }
+        } else if b > 0.0 && contact != 0 && clipped {
+            0.0
+        } else {
+            raw
+        };
+        let mut fext = if j == 0 {
+            self.inputs.mesh_load.value(t)
+        } else {
+            0.0
+        };
+        if m.force_amp != 0.0 {
+            fext += m.force_amp * (m.force_order * phi + m.force_phase).cos();
+        }
+        MeshState {
+            delta,
+            delta_d,
+            phi,
+            x,
+            xd,
+            g,
+            k,
+            kd,
+            e_rate,
+            fm,
+            raw,
+            fdamp: fm - k * g,
+            fext,
+            contact,
+        }
+    }
+
+    #[inline]
+    pub fn mesh_state(&self, j: usize, t: f64, y: &[f64]) -> MeshState {
+        self.mesh_state_in(j, t, y, self.mode[j], self.clipped[j])
+    }
+
+    /// Relative bearing displacement `d = q_from - q_to` and its rate.
+    #[inline]
+    fn bearing_d(&self, j: usize, y: &[f64]) -> (f64, f64) {
+        let b = &self.bearings[j];
+        let n = self.layout.n;
+        let at = |i: Option<usize>, off: usize| i.map_or(0.0, |i| y[off + i]);
+        (at(b.a, 0) - at(b.b, 0), at(b.a, n) - at(b.b, n))
+    }
+
+    /// Bearing force on `from` (towards `to` positive compression), in the current mode, and its
+    /// potential energy.
+    #[inline]
+    pub fn bearing_force(&self, j: usize, y: &[f64]) -> (f64, f64) {
+        let b = &self.bearings[j];
+        let (d, _) = self.bearing_d(j, y);
+        let side = if b.clearance > 0.0 {
+            f64::from(self.mode[self.meshes.len() + j])
+        } else if d >= 0.0 {
+            1.0
+        } else {
+            -1.0
+        };
+        if side == 0.0 {
+            return (0.0, 0.0);
+        }
+        // Continued past the boundary as zero until the event is located.
+        let pen = (side * d - b.clearance).max(0.0);
+        let p = if b.exponent == 1.0 {
+            pen
+        } else {
+            pen.powf(b.exponent)
+        };
+        (side * b.k * p, b.k * p * pen / (b.exponent + 1.0))
+    }
+
+    /// `dy = f(t, y)` in the current contact mode. Allocates nothing.
+    pub fn rhs(&self, t: f64, y: &[f64], dy: &mut [f64]) {
+        let n = self.layout.n;
+        let (q, v) = (&y[..n], &y[n..2 * n]);
+        dy[..n].copy_from_slice(v);
+        let f = &mut dy[n..2 * n];
+        f.fill(0.0);
+        let (mut p_ext, mut p_param, mut p_te, mut p_mesh) = (0.0, 0.0, 0.0, 0.0);
+        if let Some((pin, gear)) = self.torque {
+            let td = self.inputs.drive_torque.value(t);
+            let tl = self.inputs.load_torque.value(t);
+            f[pin] += td;
+            f[gear] -= tl;
+            p_ext += td * v[pin] - tl * v[gear];
+        }
+        for j in 0..self.meshes.len() {
+            let s = self.mesh_state(j, t, y);
+            let net = s.fext - s.fm;
+            for &(i, gi) in &self.meshes[j].g {
+                f[i] += gi * net;
+            }
+            p_ext += s.fext * s.delta_d;
+            p_param += 0.5 * s.kd * s.g * s.g;
+            p_te -= s.k * s.g * s.e_rate;
+            p_mesh += s.fdamp * s.delta_d;
+        }
+        for j in 0..self.bearings.len() {
+            if self.bearings[j].linear {
+                continue;
+            }
+            let (fb, _) = self.bearing_force(j, y);
+            let b = &self.bearings[j];
+            if let Some(a) = b.a {
+                f[a] -= fb;
+            }
+            if let Some(bb) = b.b {
+                f[bb] += fb;
+            }
+        }
+        let mut p_struct = 0.0;
+        for (i, fi) in f.iter_mut().enumerate() {
+            let (kr, cr) = (&self.k_s[i * n..(i + 1) * n], &self.c_s[i * n..(i + 1) * n]);
+            let mut kq = 0.0;
+            let mut cv = 0.0;
+            for ((&k, &c), (&qj, &vj)) in kr.iter().zip(cr).zip(q.iter().zip(v)) {
+                kq += k * qj;
+                cv += c * vj;
+            }
+            p_struct += v[i] * cv;
+            *fi = self.minv[i] * (*fi - kq - cv);
+        }
+        if let Some(it) = self.layout.theta {
+            dy[it] = self.omega(t);
+        }
+        let w = &mut dy[self.layout.acc..];
+        w[W_EXT] = p_ext;
+        w[W_PARAM] = p_param;
+        w[W_TE] = p_te;
+        w[D_STRUCT] = p_struct;
+        w[D_MESH] = p_mesh;
+    }
+
+    /// The power terms of `rhs` (`dy[acc..]`) for a linear model (see [`Self::linear_form`]),
+    /// with each mesh's excitation given: `exc[j]` is mesh `j` at zero deflection.
+    pub fn linear_powers(&self, y: &[f64], exc: &[MeshRest]) -> [f64; N_WORK] {
+        let n = self.layout.n;
+        let v = &y[n..2 * n];
+        let mut p = [0.0; N_WORK];
+        for (j, s0) in exc.iter().enumerate() {
+            let (delta, delta_d) = self.delta(j, y);
+            let g = delta + s0.x;
+            let fdamp = self.meshes[j].c_m * (delta_d + s0.xd);
+            p[W_EXT] += s0.fext * delta_d;
+            p[W_TE] += s0.k * g * s0.xd;
+            p[D_MESH] += fdamp * delta_d;
+        }
+        for (i, vi) in v.iter().enumerate() {
+            let cr = &self.c_s[i * n..(i + 1) * n];
+            p[D_STRUCT] += vi * cr.iter().zip(v).map(|(c, w)| c * w).sum::<f64>();
+        }
+        p
+    }
+
+    /// Root function values; positive means "inside the contact region" of its boundary.
+    pub fn eval_roots(&self, t: f64, y: &[f64], out: &mut [f64]) {
+        for (r, o) in self.roots.iter().zip(out.iter_mut()) {
+            *o = self.root_value(*r, t, y);
+        }
+    }
+
+    #[inline]
+    pub fn root_value(&self, r: RootFn, t: f64, y: &[f64]) -> f64 {
+        let nm = self.meshes.len();
+        if r.push {
+            let j = r.mode_index;
+            let mode = self.mode[j];
+            if mode == 0 || self.sliding[j] {
+                return 1.0;
+            }
+            let raw = self.mesh_state_in(j, t, y, mode, false).raw;
+            return f64::from(mode) * raw;
+        }
+        if r.mode_index < nm {
+            let x = self.mesh_x(r.mode_index, t, y);
+            let b = self.meshes[r.mode_index].backlash;
+            if r.upper {
+                x
+            } else {
+                -(x + b)
+            }
+        } else {
+            let j = r.mode_index - nm;
+            let (d, _) = self.bearing_d(j, y);
+            let c = self.bearings[j].clearance;
+            if r.upper {
+                d - c
+            } else {
+                -d - c
+            }
+        }
+    }
+
+    /// The contact mode the state lies in for element `mode_index`, decided by the same
+    /// expressions as the root functions (so a located root always switches the mode).
+    pub fn classify(&self, mode_index: usize, t: f64, y: &[f64]) -> i8 {
+        let nm = self.meshes.len();
+        let (upper, lower) = if mode_index < nm {
+            let x = self.mesh_x(mode_index, t, y);
+            (x, -(x + self.meshes[mode_index].backlash))
+        } else {
+            let j = mode_index - nm;
+            let d = self.bearing_d(j, y).0;
+            let c = self.bearings[j].clearance;
+            (d - c, -d - c)
+        };
+        if upper > 0.0 {
+            1
+        } else if lower > 0.0 {
+            -1
+        } else {
+            0
+        }
+    }
+
+    /// Whether element `mode_index` has contact boundaries (backlash or clearance) at all.
+    pub fn has_boundaries(&self, mode_index: usize) -> bool {
+        self.roots.iter().any(|r| r.mode_index == mode_index)
+    }
+
+    /// Whether mesh `j` in its current contact mode has its force clipped (the unclipped law
+    /// would pull).
+    pub fn classify_clip(&self, j: usize, t: f64, y: &[f64]) -> bool {
+        let r = RootFn {
+            mode_index: j,
+            upper: true,
+            push: true,
+        };
+        self.meshes[j].backlash > 0.0 && self.root_value(r, t, y) <= 0.0
+    }
+
+    pub fn classify_all(&mut self, t: f64, y: &[f64]) {
+        for i in 0..self.mode.len() {
+            self.mode[i] = self.classify(i, t, y);
+        }
+        for j in 0..self.meshes.len() {
+            self.clipped[j] = self.classify_clip(j, t, y);
+        }
+    }
+
+    /// `E = 1/2 q'^T M q' + 1/2 q^T K_s q + 1/2 k_m g^2 + bearing contact energy`.
+    pub fn energy(&self, t: f64, y: &[f64]) -> f64 {
+        let n = self.layout.n;
+        let (q, v) = (&y[..n], &y[n..2 * n]);
+        let mut e = 0.0;
+        for i in 0..n {
+            let kq: f64 = (0..n).map(|j| self.k_s[i * n + j] * q[j]).sum();
+            e += 0.5 * (self.m_diag[i] * v[i] * v[i] + q[i] * kq);
+        }
+        for j in 0..self.meshes.len() {
+            let s = self.mesh_state(j, t, y);
+            e += 0.5 * s.k * s.g * s.g;
+        }
+        for j in 0..self.bearings.len() {
+            if !self.bearings[j].linear {
+                e += self.bearing_force(j, y).1;
+            }
+        }
+        e
+    }
+
+    /// Force of bearing `j` (linear ones from their spring), N.
+    pub fn bearing_output(&self, j: usize, y: &[f64]) -> f64 {
+        let b = &self.bearings[j];
+        if b.linear {
+            b.k * self.bearing_d(j, y).0
+        } else {
+            self.bearing_force(j, y).0
+        }
+    }
+
+    /// `A` (`2n x 2n`) and `B` (`2n x meshes`) of `x' = A x + B w` when the model is linear
+    /// and time-invariant: speed-driven, no backlash, constant mesh stiffness, linear bearings.
+    /// Otherwise the reason it is not.
+    pub fn linear_form(&self) -> Result<(DMatrix<f64>, DMatrix<f64>), String> {
+        if self.torque.is_some() {
+            return Err("the model is torque-driven (the mesh phase is a state)".into());
+        }
+        for m in &self.meshes {
+            if m.backlash != 0.0 {
+                return Err(format!("mesh '{}' has backlash", m.name));
+            }
+            if m.km_external || !m.exc.constant_stiffness() {
+                return Err(format!("mesh '{}' has a time-varying stiffness", m.name));
+            }
+        }
+        if let Some(b) = self.bearings.iter().find(|b| !b.linear) {
+            return Err(format!(
+                "bearing '{}' has a clearance or a Hertzian law",
+                b.name
+            ));
+        }
+        let n = self.layout.n;
+        let mut a = DMatrix::zeros(2 * n, 2 * n);
+        let mut b = DMatrix::zeros(2 * n, self.meshes.len());
+        for i in 0..n {
+            a[(i, n + i)] = 1.0;
+            for j in 0..n {
+                a[(n + i, j)] = -self.minv[i] * self.k_s[i * n + j];
+                a[(n + i, n + j)] = -self.minv[i] * self.c_s[i * n + j];
+            }
+        }
+        for (jm, m) in self.meshes.iter().enumerate() {
+            for &(i, gi) in &m.g {
+                b[(n + i, jm)] = self.minv[i] * gi;
+                for &(j, gj) in &m.g {
+                    a[(n + i, j)] -= self.minv[i] * m.k_mean * gi * gj;
+                    a[(n + i, n + j)] -= self.minv[i] * m.c_m * gi * gj;
+                }
+            }
+        }
+        Ok((a, b))
+    }
+
+    /// Mesh `j` at zero deflection at time `t` (`y0` is a zero state except for theta_p).
+    #[inline]
+    pub fn mesh_at_rest(&self, j: usize, t: f64, y0: &[f64]) -> MeshRest {
+        let s = self.mesh_state_in(j, t, y0, 1, false);
+        MeshRest {
+            x: s.x,
+            xd: s.xd,
+            fext: s.fext,
+            k: s.k,
+            w: s.fext - s.raw,
+        }
+    }
+
+    /// Static equilibrium at time `t` under the mesh load with every mesh at its mean stiffness
+    /// and its TE at the start on the flank the load presses (speed-driven models); zero when
+    /// singular.
+    pub fn static_state(&self, t: f64, y: &mut [f64]) {
+        let n = self.layout.n;
+        y.fill(0.0);
+        if self.torque.is_some() || self.meshes.is_empty() {
+            return;
+        }
+        let mut k = nalgebra::DMatrix::from_row_slice(n, n, &self.k_s);
+        let mut rhs = nalgebra::DVector::zeros(n);
+        let f0 = self.inputs.mesh_load.value(t);
+        for (j, m) in self.meshes.iter().enumerate() {
+            // The TE at the start: periodic part at phase 0, tooth-indexed errors at the start
+            // angles, streamed input.
+            let e0 = self.mesh_e(j, t, y).e;
+            let back = j == 0 && f0 < 0.0;
+            let offset = e0 - if back { m.backlash } else { 0.0 };
+            let load = if j == 0 { f0 } else { 0.0 };
+            for &(a, ga) in &m.g {
+                rhs[a] += ga * (load + m.k_mean * offset);
+                for &(b, gb) in &m.g {
+                    k[(a, b)] += m.k_mean * ga * gb;
+                }
+            }
+        }
+        if let Some(q) = k.lu().solve(&rhs) {
+            if q.iter().all(|v| v.is_finite()) {
+                y[..n].copy_from_slice(q.as_slice());
+            }
+        }
+    }
+}
+
+fn remove_link(k: &mut nalgebra::DMatrix<f64>, a: Option<usize>, b: Option<usize>, v: f64) {
+    if let Some(i) = a {
+        k[(i, i)] -= v;
+    }
+    if let Some(j) = b {
+        k[(j, j)] -= v;
+    }
+    if let (Some(i), Some(j)) = (a, b) {
+        k[(i, j)] += v;
+        k[(j, i)] += v;
+    }
+}
+
+/// Error weights. Rotations count as line-of-action displacements through their base radius;
+/// in torque-driven models the angles of gears grow without bound, so their position error is
+/// controlled absolutely only.
+fn tolerances(model: &Model, layout: &Layout, rtol: f64, atol: f64) -> (Vec<f64>, Vec<f64>) {
+    let spec = model.spec();
+    let n = layout.n;
+    let mut a = vec![atol; layout.len];
+    let mut r = vec![rtol; layout.len];
+    let torque = spec.operating.drive == Drive::Torque;
+    for (i, c) in spec.coordinates.iter().enumerate() {
+        if c.kind != CoordinateKind::Rotational {
+            continue;
+        }
+        let radius = spec
+            .meshes
+            .iter()
+            .flat_map(|m| [&m.pinion, &m.gear])
+            .find(|s| s.coordinate == c.name)
+            .and_then(|s| s.base_radius);
+        let radius = radius.unwrap_or(1.0);
+        a[i] = atol / radius;
+        a[n + i] = atol / radius;
+        if torque && radius != 1.0 {
+            r[i] = 0.0;
+        }
+    }
+    if let Some(it) = layout.theta {
+        a[it] = 1e-9;
+        r[it] = 0.0;
+    }
+    (a, r)
+}
