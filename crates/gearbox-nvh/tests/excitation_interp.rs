@@ -3,9 +3,10 @@
 
 use gearbox_nvh::excitation::{
     Excitation, FourierMesh, FourierSeries, MeshArg, MeshExcitation, MeshLevel, MeshTable,
-    PeriodicSpline, StreamedValue, ToothIndexed,
+    PeriodicSpline, ToothIndexed,
 };
 use gearbox_nvh::model::format::Harmonic;
+use gearbox_nvh::signal::Signal;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::f64::consts::TAU;
@@ -136,8 +137,8 @@ fn fourier_fit_recovers_a_trigonometric_polynomial_and_agrees_with_the_spline() 
     ];
     let exact = FourierSeries::new(0.5, &h);
     let fit = FourierSeries::fit(|p| exact.eval(p).0, 6, 64);
-    assert!((fit.mean - 0.5).abs() < 1e-13);
-    for (k, c) in fit.coeffs.iter().enumerate() {
+    assert!((fit.mean() - 0.5).abs() < 1e-13);
+    for (k, c) in fit.coeffs().iter().enumerate() {
         let want = h.get(k).map_or(0.0, |x| x.amp);
         assert!(
             (c.norm() - want).abs() < 1e-12,
@@ -146,7 +147,9 @@ fn fourier_fit_recovers_a_trigonometric_polynomial_and_agrees_with_the_spline() 
             c.norm()
         );
     }
-    assert!((fit.coeffs[0].arg() - 0.7).abs() < 1e-12 && (fit.coeffs[2].arg() + 2.0).abs() < 1e-12);
+    assert!(
+        (fit.coeffs()[0].arg() - 0.7).abs() < 1e-12 && (fit.coeffs()[2].arg() + 2.0).abs() < 1e-12
+    );
     // A 12-harmonic fit of the smooth test function and a 64-knot spline of it agree to the
     // spline's accuracy (the Fourier coefficients of exp(cos x) fall below 1e-10 by h = 12).
     let x = knots(64);
@@ -231,13 +234,14 @@ fn sample_excitation() -> Excitation {
             (6e-6, 2.0),
         )
         .unwrap(),
-        te_ext: StreamedValue {
+        te_ext: Signal {
             t0: 0.01,
-            value: 1e-7,
+            v: 1e-7,
             d1: 2e-5,
             d2: -1e-3,
         },
-        km_ext: StreamedValue::constant(1.2e9),
+        km_ext: Signal::constant(1.2e9, 0.0),
+        external_stiffness: false,
         mesh_damping: None,
     }
 }
@@ -278,9 +282,9 @@ fn streamed_source_uses_the_streamed_values_only() {
     let mut ex = sample_excitation();
     ex.source = MeshExcitation::Streamed;
     ex.tooth = ToothIndexed::default();
-    ex.km_ext = StreamedValue {
+    ex.km_ext = Signal {
         t0: 1.0,
-        value: 1e9,
+        v: 1e9,
         d1: 1e10,
         d2: 0.0,
     };
@@ -356,7 +360,7 @@ fn streamed_input_interpolation_error_is_within_the_taylor_bound() {
         // value, d/dt, d2/dt2 of e(phi' t) at phi = p, by the series' own derivative formulas.
         let (v, d1) = te.eval(p);
         let d2: f64 = te
-            .coeffs
+            .coeffs()
             .iter()
             .enumerate()
             .map(|(k, c)| {
@@ -373,9 +377,9 @@ fn streamed_input_interpolation_error_is_within_the_taylor_bound() {
         for step in 0..200 {
             let t0 = step as f64 * dt * 1.37;
             let d = derivs(phi_dot * t0);
-            let mut s = StreamedValue {
+            let mut s = Signal {
                 t0,
-                value: d[0],
+                v: d[0],
                 d1: 0.0,
                 d2: 0.0,
             };
@@ -423,17 +427,17 @@ fn spline_derivative_bounds_hold_and_are_tight() {
 #[test]
 fn streamed_derivatives_follow_the_fmi_call_order() {
     // fmi2SetReal at t0, then fmi2SetRealInputDerivatives: a quadratic from t0.
-    let mut u = StreamedValue::default();
-    u.set(1.0, 2.0);
-    u.set_derivative(1.0, 1, 3.0);
-    u.set_derivative(1.0, 2, -4.0);
+    let mut u = Signal::default();
+    u.set(2.0, 1.0);
+    u.set_derivative(1, 3.0, 1.0);
+    u.set_derivative(2, -4.0, 1.0);
     assert_eq!(u.at(1.5), (2.0 + 1.5 - 0.5, 3.0 - 2.0));
     // Derivatives set at a later point without a new value keep the value continuous.
-    u.set_derivative(2.0, 1, 0.0);
+    u.set_derivative(1, 0.0, 2.0);
     let (v, d) = u.at(2.0);
     assert!((v - (2.0 + 3.0 - 2.0)).abs() < 1e-15 && d == 0.0);
     assert_eq!(u.at(3.0).0, v - 2.0); // the second derivative -4 is still in force
                                       // A new value resets the derivatives.
-    u.set(3.0, 7.0);
+    u.set(7.0, 3.0);
     assert_eq!(u.at(4.0), (7.0, 0.0));
 }

@@ -138,6 +138,6 @@ fn mean_stiffness_of_each_source() {
     );
     assert!(k5 < k7 && k7 < k10 && (k7 - 0.5 * (k5 + k10)).abs() < 1e-6 * k7);
     ex.source = MeshExcitation::Streamed;
-    ex.km_ext.set(0.0, 9e8);
+    ex.km_ext.set(9e8, 0.0);
     assert_eq!(ex.mean_stiffness(0.0), 9e8);
 }

@@ -6,8 +6,9 @@
 //! The solver sees one interface, [`Excitation::sample`], evaluated without allocation:
 //!
 //! - `e = e_source(phi, load) + e_tooth(theta_p, theta_g) + te_ext(t)`,
-//! - `k_m = k_source(phi, load)`, or `km_ext(t)` when the source is [`MeshExcitation::Streamed`]
-//!   (then `e_source = 0`),
+//! - `k_m = k_source(phi, load)`, or `km_ext(t)` when the stiffness is streamed (the source is
+//!   [`MeshExcitation::Streamed`], then `e_source = 0`, or the model file's `stiffness_source`
+//!   is `external`),
 //!
 //! with time derivatives from the chain rule, so the solver's `x' = delta' - e'` and the
 //! parametric power `1/2 k_m' g^2` come out directly.
@@ -28,6 +29,7 @@ pub use table::{MeshLevel, MeshTable};
 pub use tooth::ToothIndexed;
 
 use crate::model::format::Mesh;
+use crate::signal::Signal;
 
 /// The mesh-periodic source of `e(phi)` and `k_m(phi)`.
 #[derive(Debug, Clone, PartialEq)]
@@ -50,66 +52,6 @@ impl MeshExcitation {
             MeshExcitation::Table(t) => Some(t.eval(phi, load)),
             MeshExcitation::Streamed => None,
         }
-    }
-}
-
-/// A value a master sets at a communication point `t0`, with the time derivatives of
-/// `fmi2SetRealInputDerivatives`: `u(t) = u0 + u1 (t - t0) + u2 (t - t0)^2 / 2`.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct StreamedValue {
-    pub t0: f64,
-    pub value: f64,
-    pub d1: f64,
-    pub d2: f64,
-}
-
-impl StreamedValue {
-    pub fn constant(value: f64) -> StreamedValue {
-        StreamedValue {
-            value,
-            ..Default::default()
-        }
-    }
-
-    /// Set at a communication point `t0` (`fmi2SetReal`); the derivatives restart at zero until
-    /// the master sets them for this point.
-    pub fn set(&mut self, t0: f64, value: f64) {
-        *self = StreamedValue {
-            t0,
-            value,
-            d1: 0.0,
-            d2: 0.0,
-        };
-    }
-
-    /// Set derivative `order` (1 or 2) from time `t` on (`fmi2SetRealInputDerivatives`). A call
-    /// at a later point than the last `set` first re-bases the polynomial at `t`, so the value
-    /// stays continuous; other orders are ignored.
-    pub fn set_derivative(&mut self, t: f64, order: u32, value: f64) {
-        if t != self.t0 {
-            let (u, du) = self.at(t);
-            *self = StreamedValue {
-                t0: t,
-                value: u,
-                d1: du,
-                d2: self.d2,
-            };
-        }
-        match order {
-            1 => self.d1 = value,
-            2 => self.d2 = value,
-            _ => {}
-        }
-    }
-
-    /// `(u, du/dt)` at time `t`.
-    #[inline]
-    pub fn at(&self, t: f64) -> (f64, f64) {
-        let s = t - self.t0;
-        (
-            self.value + s * (self.d1 + 0.5 * s * self.d2),
-            self.d1 + s * self.d2,
-        )
     }
 }
 
@@ -157,15 +99,19 @@ pub struct MeshSample {
     pub k_dot: f64,
 }
 
-/// Everything that excites one mesh. `Clone` is a complete snapshot (FMU state).
+/// Everything that excites one mesh, the streamed inputs included. `Clone` is a complete
+/// snapshot (FMU state).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Excitation {
     pub source: MeshExcitation,
     pub tooth: ToothIndexed,
     /// Added to `e` whatever the source (`<mesh>_te_ext`, m).
-    pub te_ext: StreamedValue,
-    /// Used as `k_m` when the source is `Streamed` (`<mesh>_km_ext`, N/m).
-    pub km_ext: StreamedValue,
+    pub te_ext: Signal,
+    /// `k_m` when the stiffness is streamed (`<mesh>_km_ext`, N/m).
+    pub km_ext: Signal,
+    /// `k_m` from `km_ext` even with a Fourier or table source (the transient sets it for the
+    /// model file's `stiffness_source: external`, FMU parameter `<mesh>_km_source = 1`).
+    pub external_stiffness: bool,
     /// Mesh damping from a descriptor, N s/m (the model file's value wins when both exist).
     pub mesh_damping: Option<f64>,
 }
@@ -173,11 +119,16 @@ pub struct Excitation {
 impl Excitation {
     /// The model file's Fourier excitation of a mesh, streamed inputs at rest.
     pub fn from_mesh(mesh: &Mesh) -> Excitation {
+        Excitation::with_source(mesh, MeshExcitation::Fourier(FourierMesh::from_mesh(mesh)))
+    }
+
+    fn with_source(mesh: &Mesh, source: MeshExcitation) -> Excitation {
         Excitation {
-            source: MeshExcitation::Fourier(FourierMesh::from_mesh(mesh)),
+            source,
             tooth: ToothIndexed::default(),
-            te_ext: StreamedValue::default(),
-            km_ext: StreamedValue::constant(mesh.k_mean),
+            te_ext: Signal::default(),
+            km_ext: Signal::constant(mesh.k_mean, 0.0),
+            external_stiffness: false,
             mesh_damping: None,
         }
     }
@@ -192,34 +143,45 @@ impl Excitation {
             ));
         }
         Ok(Excitation {
-            source: MeshExcitation::Table(d.table()),
             tooth: d.tooth_indexed(),
-            te_ext: StreamedValue::default(),
-            km_ext: StreamedValue::constant(mesh.k_mean),
             mesh_damping: d.mesh_damping,
+            ..Excitation::with_source(mesh, MeshExcitation::Table(d.table()))
         })
+    }
+
+    /// Whether `k_m` comes from the streamed input `km_ext`.
+    #[inline]
+    pub fn streamed_stiffness(&self) -> bool {
+        self.external_stiffness || matches!(self.source, MeshExcitation::Streamed)
+    }
+
+    /// Whether `k_m` is constant in time (a Fourier source without stiffness harmonics;
+    /// descriptor tables are taken as varying, a streamed stiffness too).
+    pub fn constant_stiffness(&self) -> bool {
+        !self.streamed_stiffness()
+            && matches!(&self.source, MeshExcitation::Fourier(f) if f.constant_stiffness())
     }
 
     /// Mean mesh stiffness over the cycle at a mesh load, N/m: what a linearised analysis (or
     /// `c_m = beta * k_mean`) should use with this source.
     pub fn mean_stiffness(&self, load: f64) -> f64 {
         match &self.source {
-            MeshExcitation::Fourier(f) => f.k_mean * (1.0 + f.kappa.mean),
+            MeshExcitation::Fourier(f) => f.k_mean * (1.0 + f.kappa.mean()),
             MeshExcitation::Table(t) => t.mean_stiffness(load),
-            MeshExcitation::Streamed => self.km_ext.value,
+            MeshExcitation::Streamed => self.km_ext.v,
         }
     }
 
     /// The solver's excitation at one point; no allocation.
     #[inline]
     pub fn sample(&self, a: &MeshArg) -> MeshSample {
-        let (mut e, mut e_dot, k, k_dot) = match self.source.eval(a.phi, a.load) {
+        let (mut e, mut e_dot, mut k, mut k_dot) = match self.source.eval(a.phi, a.load) {
             Some([e, de, k, dk]) => (e, de * a.phi_dot, k, dk * a.phi_dot),
-            None => {
-                let (k, dk) = self.km_ext.at(a.t);
-                (0.0, 0.0, k, dk)
-            }
+            None => (0.0, 0.0, 0.0, 0.0),
         };
+        if self.streamed_stiffness() {
+            (k, k_dot) = self.km_ext.at(a.t);
+        }
         let (te, dte) = self.te_ext.at(a.t);
         e += te;
         e_dot += dte;

@@ -2,8 +2,8 @@
 //! `fmi2DoStep` advances.
 //!
 //! Architecture: [`system`] holds the equations (right-hand side for a fixed contact mode, root
-//! functions of the contact boundaries, energy), [`excitation`] the periodic mesh functions
-//! behind one interface, [`integrator`] the adaptive steppers with dense output (explicit
+//! functions of the contact boundaries, energy; each mesh's excitation through the one
+//! interface of [`crate::excitation::Excitation`]), [`integrator`] the adaptive steppers with dense output (explicit
 //! DOP853, implicit TR-BDF2), [`events`] the root location, [`acoustic`] the
 //! delayed receiver pressure and levels, [`state_io`] the serialized state. [`Simulator`] is the
 //! driver: it steps to a stop time, never across a contact change, and keeps every buffer it
@@ -18,8 +18,6 @@
 
 pub mod acoustic;
 pub mod events;
-pub mod excitation;
-pub mod inputs;
 pub mod integrator;
 pub mod state_io;
 pub mod stepped;
@@ -27,6 +25,7 @@ pub mod system;
 
 use crate::model::format::{Drive, SolverMethod};
 use crate::model::Model;
+use crate::signal::Signal;
 use acoustic::Acoustics;
 use integrator::exponential::{self, Exponential};
 use integrator::{Attempt, Controller, Stepper};
@@ -578,17 +577,18 @@ impl Simulator {
             return Err(self.error(format!("the model has no mesh {mesh}")));
         };
         let explicit_damping = spec_mesh.damping.is_some();
+        let external =
+            spec_mesh.stiffness_source == crate::model::format::StiffnessSource::External;
         let e_before = self.sys.energy(self.t, &self.y);
         let before = self.sys.meshes[mesh].clone();
         let m = &mut self.sys.meshes[mesh];
-        m.exc = excitation::Excitation::Descriptor(Box::new(excitation::DescriptorSource {
-            source: exc.source.clone(),
-            tooth: exc.tooth.clone(),
-            k_mean: m.k_mean,
-        }));
-        m.km_external = matches!(exc.source, crate::excitation::MeshExcitation::Streamed)
-            || self.model.spec().meshes[mesh].stiffness_source
-                == crate::model::format::StiffnessSource::External;
+        // The streamed inputs are this simulator's: they keep their values.
+        m.exc = crate::excitation::Excitation {
+            te_ext: m.exc.te_ext,
+            km_ext: m.exc.km_ext,
+            external_stiffness: external || exc.external_stiffness,
+            ..exc.clone()
+        };
         if let (false, Some(c)) = (explicit_damping, exc.mesh_damping) {
             m.c_m = c;
         }
@@ -635,10 +635,12 @@ impl Simulator {
             &mut inp.drive_torque,
             &mut inp.load_torque,
         ] {
-            *s = inputs::Signal::constant(s.v, t);
+            *s = Signal::constant(s.v, t);
         }
-        for s in inp.te_ext.iter_mut().chain(inp.km_ext.iter_mut()) {
-            *s = inputs::Signal::constant(s.v, t);
+        for m in self.sys.meshes.iter_mut() {
+            for s in [&mut m.exc.te_ext, &mut m.exc.km_ext] {
+                *s = Signal::constant(s.v, t);
+            }
         }
         self.begin();
     }
@@ -670,25 +672,25 @@ impl Simulator {
         Ok(())
     }
 
-    fn signal_mut(&mut self, input: Input) -> Option<&mut inputs::Signal> {
+    fn signal_mut(&mut self, input: Input) -> Option<&mut Signal> {
         let inp = &mut self.sys.inputs;
         match input {
             Input::Speed => Some(&mut inp.speed),
             Input::MeshLoad => Some(&mut inp.mesh_load),
-            Input::TeExt(i) => inp.te_ext.get_mut(i),
-            Input::KmExt(i) => inp.km_ext.get_mut(i),
+            Input::TeExt(i) => self.sys.meshes.get_mut(i).map(|m| &mut m.exc.te_ext),
+            Input::KmExt(i) => self.sys.meshes.get_mut(i).map(|m| &mut m.exc.km_ext),
             Input::DriveTorque => Some(&mut inp.drive_torque),
             Input::LoadTorque => Some(&mut inp.load_torque),
         }
     }
 
-    fn signal(&self, input: Input) -> Option<&inputs::Signal> {
+    fn signal(&self, input: Input) -> Option<&Signal> {
         let inp = &self.sys.inputs;
         match input {
             Input::Speed => Some(&inp.speed),
             Input::MeshLoad => Some(&inp.mesh_load),
-            Input::TeExt(i) => inp.te_ext.get(i),
-            Input::KmExt(i) => inp.km_ext.get(i),
+            Input::TeExt(i) => self.sys.meshes.get(i).map(|m| &m.exc.te_ext),
+            Input::KmExt(i) => self.sys.meshes.get(i).map(|m| &m.exc.km_ext),
             Input::DriveTorque => Some(&inp.drive_torque),
             Input::LoadTorque => Some(&inp.load_torque),
         }
@@ -780,7 +782,7 @@ impl Simulator {
 
     /// Apply a change to one input; account the energy jump of streamed mesh inputs and any
     /// contact change it causes.
-    fn change_input(&mut self, apply: impl FnOnce(&mut inputs::Signal) -> bool, input: Input) {
+    fn change_input(&mut self, apply: impl FnOnce(&mut Signal) -> bool, input: Input) {
         let e_before = self.sys.energy(self.t, &self.y);
         if input == Input::Speed {
             self.anchor_theta();
@@ -862,15 +864,15 @@ impl Simulator {
                 }
             }
         }
-        for j in 0..self.sys.meshes.len() {
-            if !self.sys.inputs.te_ext[j].is_finite() {
+        for (j, m) in self.sys.meshes.iter().enumerate() {
+            if !m.exc.te_ext.is_finite() {
                 return Err(self.error(format!(
                     "input {} is not finite",
                     self.input_name(Input::TeExt(j))
                 )));
             }
-            let km = &self.sys.inputs.km_ext[j];
-            if !km.is_finite() || (self.sys.meshes[j].km_external && km.value(self.t) <= 0.0) {
+            let km = &m.exc.km_ext;
+            if !km.is_finite() || (m.exc.streamed_stiffness() && km.value(self.t) <= 0.0) {
                 return Err(self.error(format!(
                     "input {} must be a finite positive stiffness",
                     self.input_name(Input::KmExt(j))
@@ -1234,7 +1236,13 @@ impl Simulator {
         w.f64s(&self.roots_prev);
         let inp = &self.sys.inputs;
         let signals = [inp.speed, inp.mesh_load, inp.drive_torque, inp.load_torque];
-        for s in signals.iter().chain(&inp.te_ext).chain(&inp.km_ext) {
+        let meshes = &self.sys.meshes;
+        let streamed = meshes.iter().map(|m| m.exc.te_ext);
+        for s in signals
+            .into_iter()
+            .chain(streamed)
+            .chain(meshes.iter().map(|m| m.exc.km_ext))
+        {
             w.f64s(&[s.v, s.d1, s.d2, s.t0]);
         }
         w.f64(self.h_next);
@@ -1320,20 +1328,22 @@ impl Simulator {
         }
         r.f64s_into(&mut s.roots_prev, "root values")?;
         let mut sig = [0.0; 4];
-        let inp = &mut s.sys.inputs;
+        let sys = &mut s.sys;
+        let inp = &mut sys.inputs;
         let fixed = [
             &mut inp.speed,
             &mut inp.mesh_load,
             &mut inp.drive_torque,
             &mut inp.load_torque,
         ];
-        for x in fixed
-            .into_iter()
-            .chain(inp.te_ext.iter_mut())
-            .chain(inp.km_ext.iter_mut())
-        {
+        let (te, km): (Vec<_>, Vec<_>) = sys
+            .meshes
+            .iter_mut()
+            .map(|m| (&mut m.exc.te_ext, &mut m.exc.km_ext))
+            .unzip();
+        for x in fixed.into_iter().chain(te).chain(km) {
             r.f64s_into(&mut sig, "input")?;
-            *x = inputs::Signal {
+            *x = Signal {
                 v: sig[0],
                 d1: sig[1],
                 d2: sig[2],

@@ -7,10 +7,10 @@
 //! because each element keeps the force law of its current mode (continued past the boundary
 //! until the event is located).
 
-use super::excitation::Excitation;
-use super::inputs::Signal;
+use crate::excitation::{Excitation, MeshArg};
 use crate::model::format::{CoordinateKind, Drive, StiffnessSource};
 use crate::model::Model;
+use crate::signal::Signal;
 use nalgebra::DMatrix;
 use std::f64::consts::PI;
 
@@ -55,11 +55,11 @@ pub struct MeshModel {
     pub phase: PhaseSource,
     /// The gear's rotational coordinate (tooth-indexed data in torque-driven models).
     pub gear_coordinate: Option<usize>,
+    /// The mesh's excitation with its streamed inputs `<mesh>_te_ext` and `<mesh>_km_ext`.
     pub exc: Excitation,
     pub force_amp: f64,
     pub force_order: f64,
     pub force_phase: f64,
-    pub km_external: bool,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -74,14 +74,13 @@ pub struct BearingModel {
     pub linear: bool,
 }
 
-/// Everything a master can change between communication points.
+/// The operating inputs a master can change between communication points (the streamed mesh
+/// inputs are part of each mesh's [`Excitation`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Inputs {
     /// rpm
     pub speed: Signal,
     pub mesh_load: Signal,
-    pub te_ext: Vec<Signal>,
-    pub km_ext: Vec<Signal>,
     pub drive_torque: Signal,
     pub load_torque: Signal,
 }
@@ -118,16 +117,6 @@ pub struct MeshRest {
     pub fext: f64,
     pub k: f64,
     pub w: f64,
-}
-
-/// Excitation values of one mesh at one state.
-#[derive(Debug, Clone, Copy)]
-struct MeshExc {
-    phi: f64,
-    e: f64,
-    e_rate: f64,
-    k: f64,
-    kd: f64,
 }
 
 /// What a root function watches: element `mode_index`, upper or lower boundary, or (`push`)
@@ -203,11 +192,13 @@ impl System {
                 } else {
                     PhaseSource::Coordinate(row.pinion)
                 },
-                exc: Excitation::from_mesh(m),
+                exc: Excitation {
+                    external_stiffness: m.stiffness_source == StiffnessSource::External,
+                    ..Excitation::from_mesh(m)
+                },
                 force_amp: m.excitation.force_amp,
                 force_order: f64::from(m.excitation.order),
                 force_phase: m.excitation.phase,
-                km_external: m.stiffness_source == StiffnessSource::External,
             })
             .collect();
         let mut k_s = s.k_s.clone();
@@ -280,11 +271,6 @@ impl System {
             inputs: Inputs {
                 speed: Signal::constant(op.speed_rpm, 0.0),
                 mesh_load: Signal::constant(op.mesh_load, 0.0),
-                te_ext: vec![Signal::constant(0.0, 0.0); nm],
-                km_ext: meshes
-                    .iter()
-                    .map(|m| Signal::constant(m.k_mean, 0.0))
-                    .collect(),
                 drive_torque: Signal::constant(op.drive_torque, 0.0),
                 load_torque: Signal::constant(op.load_torque, 0.0),
             },
@@ -304,8 +290,11 @@ impl System {
         let i = &self.inputs;
         [i.speed, i.mesh_load, i.drive_torque, i.load_torque]
             .iter()
-            .chain(&i.te_ext)
-            .chain(&i.km_ext)
+            .chain(
+                self.meshes
+                    .iter()
+                    .flat_map(|m| [&m.exc.te_ext, &m.exc.km_ext]),
+            )
             .all(|s| s.is_finite())
     }
 
@@ -348,7 +337,7 @@ impl System {
     #[inline]
     fn mesh_x(&self, j: usize, t: f64, y: &[f64]) -> f64 {
         let (d, _) = self.delta(j, y);
-        d - self.mesh_e(j, t, y).e
+        d - self.mesh_e(j, t, y).1.e
     }
 
     /// Pinion and gear angles and rates for tooth-indexed data: the coordinates' own angles in
@@ -367,41 +356,33 @@ impl System {
         }
     }
 
-    /// Phase, `e`, `de/dt`, `k_m`, `dk_m/dt` of mesh `j`: the periodic source, tooth-indexed
-    /// errors and the streamed inputs.
+    /// Phase and excitation (`e`, `de/dt`, `k_m`, `dk_m/dt`) of mesh `j`: its
+    /// [`Excitation`] at the mesh phase, the shaft angles and the streamed inputs.
     #[inline(always)]
-    fn mesh_e(&self, j: usize, t: f64, y: &[f64]) -> MeshExc {
+    fn mesh_e(&self, j: usize, t: f64, y: &[f64]) -> (f64, crate::excitation::MeshSample) {
         let m = &self.meshes[j];
-        let (phi, phid) = self.phase(j, t, y);
+        let (phi, phi_dot) = self.phase(j, t, y);
         let load = if j == 0 {
             self.inputs.mesh_load.value(t)
         } else {
             0.0
         };
-        let ex = m.exc.eval(phi, load);
-        let te = &self.inputs.te_ext[j];
-        let mut e = ex.e + te.value(t);
-        let mut e_rate = ex.de * phid + te.rate(t);
-        if m.exc.has_tooth() {
-            let a = self.shaft_angles(j, t, y);
-            if let Some((v, dp, dg)) = m.exc.tooth(a[0], a[2]) {
-                e += v;
-                e_rate += dp * a[1] + dg * a[3];
-            }
-        }
-        let (k, kd) = if m.km_external {
-            let s = &self.inputs.km_ext[j];
-            (s.value(t), s.rate(t))
+        let angles = if m.exc.tooth.is_empty() {
+            [0.0; 4]
         } else {
-            (m.k_mean * ex.k_rel, m.k_mean * ex.dk_rel * phid)
+            self.shaft_angles(j, t, y)
         };
-        MeshExc {
+        let arg = MeshArg {
+            t,
             phi,
-            e,
-            e_rate,
-            k,
-            kd,
-        }
+            phi_dot,
+            theta_p: angles[0],
+            theta_p_dot: angles[1],
+            theta_g: angles[2],
+            theta_g_dot: angles[3],
+            load,
+        };
+        (phi, m.exc.sample(&arg))
     }
 
     /// Mesh state in contact mode `mode`, with the no-pull clip active or not.
@@ -409,13 +390,15 @@ impl System {
     pub fn mesh_state_in(&self, j: usize, t: f64, y: &[f64], mode: i8, clipped: bool) -> MeshState {
         let m = &self.meshes[j];
         let (delta, delta_d) = self.delta(j, y);
-        let MeshExc {
+        let (
             phi,
-            e,
-            e_rate,
-            k,
-            kd,
-        } = self.mesh_e(j, t, y);
+            crate::excitation::MeshSample {
+                e,
+                e_dot: e_rate,
+                k,
+                k_dot: kd,
+            },
+        ) = self.mesh_e(j, t, y);
         let x = delta - e;
         let xd = delta_d - e_rate;
         let b = m.backlash;
@@ -719,7 +702,7 @@ impl System {
             if m.backlash != 0.0 {
                 return Err(format!("mesh '{}' has backlash", m.name));
             }
-            if m.km_external || !m.exc.constant_stiffness() {
+            if !m.exc.constant_stiffness() {
                 return Err(format!("mesh '{}' has a time-varying stiffness", m.name));
             }
         }
@@ -779,7 +762,7 @@ impl System {
         for (j, m) in self.meshes.iter().enumerate() {
             // The TE at the start: periodic part at phase 0, tooth-indexed errors at the start
             // angles, streamed input.
-            let e0 = self.mesh_e(j, t, y).e;
+            let e0 = self.mesh_e(j, t, y).1.e;
             let back = j == 0 && f0 < 0.0;
             let offset = e0 - if back { m.backlash } else { 0.0 };
             let load = if j == 0 { f0 } else { 0.0 };

@@ -1,8 +1,10 @@
-//! Input signals as the FMI input interpolation defines them: from the time `t0` they were set,
-//! `value(t) = v + d1*(t - t0) + d2*(t - t0)^2/2`.
+//! The one input-signal type of the crate: a value a master sets at a communication point `t0`
+//! with the time derivatives of `fmi2SetRealInputDerivatives`, as the FMI input interpolation
+//! defines it: `value(t) = v + d1*(t - t0) + d2*(t - t0)^2/2`. Operating inputs (speed, load,
+//! torques) and the streamed mesh inputs (`<mesh>_te_ext`, `<mesh>_km_ext`) are all signals.
 
 /// One input with its first and second time derivatives.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Signal {
     pub v: f64,
     pub d1: f64,
@@ -29,6 +31,12 @@ impl Signal {
     #[inline]
     pub fn rate(&self, t: f64) -> f64 {
         self.d1 + (t - self.t0) * self.d2
+    }
+
+    /// `(value, rate)` at `t`.
+    #[inline]
+    pub fn at(&self, t: f64) -> (f64, f64) {
+        (self.value(t), self.rate(t))
     }
 
     /// A new value from `t` on: derivatives are cleared (the master sets them again if wanted).
