@@ -3,7 +3,7 @@
 //! Layers: [`model`] (the physics definition and its validation), [`excitation`] (mesh
 //! excitation from Fourier series, LTCA/measurement descriptors and streamed inputs),
 //! [`analysis`] (linear analyses at the operating point), [`transient`] (the nonlinear
-//! time-domain model and its integrators), [`signal`] (the input signal with FMI input
+//! time-domain model), [`ode`] (the integrators, apart from any gearbox model), [`signal`] (the input signal with FMI input
 //! interpolation), [`benchmark`] (the seed paper's acceptance table).
 //! The FMI boundary (`gearbox-nvh-fmu`) and the command-line tool (`gearbox-nvh-cli`) are
 //! crates of their own that build on this one.
@@ -14,5 +14,6 @@ pub mod benchmark;
 pub mod excitation;
 pub mod linalg;
 pub mod model;
+pub mod ode;
 pub mod signal;
 pub mod transient;

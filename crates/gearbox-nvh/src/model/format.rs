@@ -253,58 +253,9 @@ pub enum Drive {
     Torque,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum SolverMethod {
-    /// Adaptive DOP853 (Dormand-Prince 8(5,3)) with dense output.
-    #[default]
-    Explicit,
-    /// L-stable TR-BDF2 (Newton, finite-difference Jacobian) for stiff models.
-    Implicit,
-    /// Exponential integrator, exact for the structure, for linear time-invariant models.
-    Exponential,
-}
-
 /// Transient solver controls (FMU parameters `sol_method`, `sol_rtol`, `sol_atol`,
-/// `sol_max_step`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Solver {
-    #[serde(default)]
-    pub method: SolverMethod,
-    /// Relative tolerance, in (0, 0.1).
-    #[serde(default = "default_rtol")]
-    pub rtol: f64,
-    /// Absolute tolerance on displacements (m) and velocities (m/s), > 0.
-    #[serde(default = "default_atol")]
-    pub atol: f64,
-    /// Largest internal step, s, > 0.
-    #[serde(default = "default_max_step")]
-    pub max_step: f64,
-}
-
-fn default_rtol() -> f64 {
-    1e-8
-}
-
-fn default_atol() -> f64 {
-    1e-14
-}
-
-fn default_max_step() -> f64 {
-    1e-5
-}
-
-impl Default for Solver {
-    fn default() -> Self {
-        Self {
-            method: SolverMethod::Explicit,
-            rtol: default_rtol(),
-            atol: default_atol(),
-            max_step: default_max_step(),
-        }
-    }
-}
+/// `sol_max_step`): the solvers' own options type, with its defaults and ranges.
+pub use crate::ode::SolverOptions as Solver;
 
 fn default_speed() -> f64 {
     3000.0

@@ -344,11 +344,7 @@ pub fn get(model: &ModelFile, target: Target) -> f64 {
         Target::MeshLoad => model.operating.mesh_load,
         Target::DriveTorque => model.operating.drive_torque,
         Target::LoadTorque => model.operating.load_torque,
-        Target::SolverMethod => match model.solver.method {
-            SolverMethod::Explicit => 0.0,
-            SolverMethod::Implicit => 1.0,
-            SolverMethod::Exponential => 2.0,
-        },
+        Target::SolverMethod => f64::from(model.solver.method.code()),
         Target::SolverRtol => model.solver.rtol,
         Target::SolverAtol => model.solver.atol,
         Target::SolverMaxStep => model.solver.max_step,
@@ -406,13 +402,11 @@ pub fn set(model: &mut ModelFile, target: Target, v: f64) {
         Target::LoadTorque => model.operating.load_torque = v,
         // Any value other than 1 or 2 selects the default explicit method.
         Target::SolverMethod => {
-            model.solver.method = if v == 1.0 {
-                SolverMethod::Implicit
-            } else if v == 2.0 {
-                SolverMethod::Exponential
-            } else {
-                SolverMethod::Explicit
-            }
+            model.solver.method = [1.0, 2.0]
+                .contains(&v)
+                .then(|| crate::ode::Method::from_code(v as i64))
+                .flatten()
+                .unwrap_or_default()
         }
         Target::SolverRtol => model.solver.rtol = v,
         Target::SolverAtol => model.solver.atol = v,

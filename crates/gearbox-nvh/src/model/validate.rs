@@ -351,14 +351,9 @@ fn check_operating(c: &mut Checker, model: &ModelFile, coords: &HashMap<String, 
 }
 
 fn check_solver(c: &mut Checker, s: &Solver) {
-    if c.finite("solver.rtol", s.rtol) && !(s.rtol > 0.0 && s.rtol < 0.1) {
-        c.fail(
-            "solver.rtol",
-            format!("must lie in (0, 0.1), got {}", s.rtol),
-        );
+    for (field, why) in s.problems() {
+        c.fail(&format!("solver.{field}"), why);
     }
-    c.positive("solver.atol", s.atol);
-    c.positive("solver.max_step", s.max_step);
 }
 
 fn check_harmonics(c: &mut Checker, p: &str, hs: &[Harmonic]) {

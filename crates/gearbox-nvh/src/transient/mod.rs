@@ -3,8 +3,8 @@
 //!
 //! Architecture: [`system`] holds the equations (right-hand side for a fixed contact mode, root
 //! functions of the contact boundaries, energy; each mesh's excitation through the one
-//! interface of [`crate::excitation::Excitation`]), [`integrator`] the adaptive steppers with dense output (explicit
-//! DOP853, implicit TR-BDF2), [`events`] the root location, [`acoustic`] the
+//! interface of [`crate::excitation::Excitation`]; it is an [`crate::ode::OdeSystem`], so the
+//! adaptive steppers of [`crate::ode`] with their root location integrate it), [`acoustic`] the
 //! delayed receiver pressure and levels, [`state_io`] the serialized state. [`Simulator`] is the
 //! driver: it steps to a stop time, never across a contact change, and keeps every buffer it
 //! needs from `new()` on, so `advance_to` allocates nothing.
@@ -17,18 +17,16 @@
 //! exactly.
 
 pub mod acoustic;
-pub mod events;
-pub mod integrator;
 pub mod state_io;
 pub mod stepped;
 pub mod system;
 
-use crate::model::format::{Drive, SolverMethod};
+use crate::model::format::Drive;
 use crate::model::Model;
+use crate::ode::exponential::{self, Exponential};
+use crate::ode::{Solver, Step};
 use crate::signal::Signal;
 use acoustic::Acoustics;
-use integrator::exponential::{self, Exponential};
-use integrator::{Attempt, Controller, Stepper};
 use state_io::{Reader, Writer};
 use std::fmt;
 use system::{System, D_MESH, D_STRUCT, W_EXT, W_PARAM, W_TE};
@@ -95,94 +93,12 @@ impl fmt::Display for SimError {
 
 impl std::error::Error for SimError {}
 
-/// Integration method (model-file `solver.method`, FMU parameter `sol_method`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Method {
-    /// Explicit embedded Runge-Kutta pair: DOP853 (8th order, 5th/3rd-order error estimate,
-    /// 7th-order dense output).
-    #[default]
-    Explicit,
-    /// A-stable (L-stable) implicit TR-BDF2 for stiff models; cubic Hermite dense output.
-    Implicit,
-    /// Exponential integrator for linear time-invariant models (no backlash, constant mesh
-    /// stiffness, linear bearings, speed-driven): the structure's dynamics is exact, the
-    /// excitation is sampled at six Gauss nodes per step of `max_step` (local error O(h^13));
-    /// `rtol`/`atol` are not used. Refused for other models.
-    Exponential,
-}
-
-impl Method {
-    /// The FMU parameter `sol_method`'s value.
-    pub fn code(self) -> i32 {
-        match self {
-            Method::Explicit => 0,
-            Method::Implicit => 1,
-            Method::Exponential => 2,
-        }
-    }
-
-    pub fn from_code(code: i64) -> Option<Method> {
-        match code {
-            0 => Some(Method::Explicit),
-            1 => Some(Method::Implicit),
-            2 => Some(Method::Exponential),
-            _ => None,
-        }
-    }
-}
-
-/// Solver controls. `rtol` in (0, 0.1); `atol` > 0 on displacements in m (rotations count
-/// through their base radius) and velocities; `max_step` > 0 s.
-#[derive(Debug, Clone, PartialEq)]
-pub struct SolverOptions {
-    pub method: Method,
-    pub rtol: f64,
-    pub atol: f64,
-    /// Largest internal step, s.
-    pub max_step: f64,
-}
-
-impl Default for SolverOptions {
-    fn default() -> Self {
-        Self {
-            method: Method::Explicit,
-            rtol: 1e-8,
-            atol: 1e-14,
-            max_step: 1e-5,
-        }
-    }
-}
+pub use crate::ode::{Method, SolverOptions};
 
 impl SolverOptions {
     /// The model file's `solver` section.
     pub fn from_model(model: &Model) -> SolverOptions {
-        let s = &model.spec().solver;
-        SolverOptions {
-            method: match s.method {
-                SolverMethod::Explicit => Method::Explicit,
-                SolverMethod::Implicit => Method::Implicit,
-                SolverMethod::Exponential => Method::Exponential,
-            },
-            rtol: s.rtol,
-            atol: s.atol,
-            max_step: s.max_step,
-        }
-    }
-
-    fn check(&self) -> Result<(), String> {
-        if !(self.rtol > 0.0 && self.rtol < 0.1) {
-            return Err(format!("rtol must lie in (0, 0.1), got {}", self.rtol));
-        }
-        if !(self.atol > 0.0 && self.atol.is_finite()) {
-            return Err(format!("atol must be a positive number, got {}", self.atol));
-        }
-        if !(self.max_step > 0.0 && self.max_step.is_finite()) {
-            return Err(format!(
-                "max_step must be a positive number, got {}",
-                self.max_step
-            ));
-        }
-        Ok(())
+        model.spec().solver.clone()
     }
 }
 
@@ -204,7 +120,9 @@ pub struct Simulator {
     model: Model,
     options: SolverOptions,
     sys: System,
-    stepper: Stepper,
+    /// The adaptive driver with its stepper (DOP853 or TR-BDF2; the exponential method keeps
+    /// its `f0` there).
+    solver: Solver,
     /// Propagators of the exponential method (its steps bypass `stepper`, which keeps `f0`).
     expo: Option<Box<Exponential>>,
     /// Exponential method: excitation at the Gauss nodes; the step start and the monomial
@@ -213,15 +131,11 @@ pub struct Simulator {
     w_z: Vec<f64>,
     /// Exponential method: each mesh at zero deflection at each node.
     node_exc: Vec<system::MeshRest>,
-    ctrl: Controller,
     t: f64,
     y: Vec<f64>,
     /// Scratch state for dense output and events.
     y_ev: Vec<f64>,
     f_ev: Vec<f64>,
-    roots_prev: Vec<f64>,
-    roots_new: Vec<f64>,
-    h_next: f64,
     f0_valid: bool,
     /// Contact changes per element (meshes, then bearings).
     contact_events: Vec<u64>,
@@ -423,7 +337,13 @@ impl Simulator {
         let len = sys.layout.len;
         let nroots = sys.roots.len();
         let nmodes = sys.mode.len();
-        let stepper = Stepper::new(options.method, &sys);
+        let solver = Solver::new(
+            options.method,
+            len,
+            sys.layout.n_err,
+            nroots,
+            options.max_step,
+        );
         let expo = match options.method {
             Method::Exponential => {
                 let (a, b) = sys.linear_form().map_err(|why| SimError {
@@ -441,15 +361,11 @@ impl Simulator {
             w_z: vec![0.0; 2 * sys.n() + exponential::Q * sys.meshes.len()],
             model: model.clone(),
             options: options.clone(),
-            stepper,
-            ctrl: Controller::default(),
+            solver,
             t: 0.0,
             y: vec![0.0; len],
             y_ev: vec![0.0; len],
             f_ev: vec![0.0; len],
-            roots_prev: vec![0.0; nroots],
-            roots_new: vec![0.0; nroots],
-            h_next: options.max_step.min(1e-6),
             f0_valid: false,
             contact_events: vec![0; nmodes],
             e0: 0.0,
@@ -504,7 +420,7 @@ impl Simulator {
         self.energy_jumps = 0.0;
         self.refresh();
         let n = self.sys.n();
-        let src = self.acoustics.source(&self.stepper.f0()[n..]);
+        let src = self.acoustics.source(&self.solver.stepper.f0()[n..]);
         let sv = self.acoustics.source(&self.y[n..2 * n]);
         let period = self.period(self.t, &self.y);
         self.acoustics.restart(self.t, src, sv, period);
@@ -533,9 +449,7 @@ impl Simulator {
 
     /// Recompute `f(t, y)` and the root values after a change of inputs or modes.
     fn refresh(&mut self) {
-        self.stepper.invalidate();
-        self.sys.rhs(self.t, &self.y, self.stepper.f0_mut());
-        self.sys.eval_roots(self.t, &self.y, &mut self.roots_prev);
+        self.solver.restart(&self.sys, self.t, &self.y);
         self.f0_valid = true;
     }
 
@@ -994,8 +908,8 @@ impl Simulator {
         self.t = t1;
         self.pin_theta();
         self.stats.steps += 1;
-        self.sys.rhs(t1, &self.y, self.stepper.f0_mut());
-        let src = self.acoustics.source(&self.stepper.f0()[n..]);
+        self.sys.rhs(t1, &self.y, self.solver.stepper.f0_mut());
+        let src = self.acoustics.source(&self.solver.stepper.f0()[n..]);
         let sv = self.acoustics.source(&self.y[n..2 * n]);
         let period = self.period(self.t, &self.y);
         self.acoustics.advance(self.t, src, sv, period);
@@ -1003,98 +917,36 @@ impl Simulator {
 
     /// One attempted step towards `t_end` (accepted, rejected, or cut at an event).
     fn step_towards(&mut self, t_end: f64) -> Result<(), SimError> {
-        let t = self.t;
-        let remaining = t_end - t;
-        let mut h = self.h_next.min(self.options.max_step);
-        // Stretch by up to 0.1 % rather than leave a sliver of a step before the stop time.
-        let last = h >= remaining * (1.0 - 1e-3);
-        if last {
-            h = remaining;
-        }
-        let h_min = 1e-14 * t.abs().max(1.0);
-        if h < h_min && !last {
-            return Err(self.error(format!("step size {h:e} s underflows (stiff or discontinuous dynamics; try the implicit method or looser tolerances)")));
-        }
-        let order = self.stepper.error_order();
-        let err = match self.stepper.attempt(&self.sys, t, &self.y, h) {
-            Attempt::NoConvergence => f64::INFINITY,
-            Attempt::Error(e) => e,
-        };
-        if err > 1.0 {
-            self.stats.rejected += 1;
-            self.h_next = if err.is_finite() {
-                self.ctrl.propose(h, err, order, false)
-            } else {
-                0.25 * h
-            };
-            if self.h_next < h_min {
-                let why = if err.is_finite() {
-                    "step size underflow"
-                } else {
-                    "the state became non-finite (or Newton failed) at every step size"
-                };
-                return Err(self.error(format!("{why} at h = {:e} s", self.h_next)));
+        let step = self
+            .solver
+            .step(&self.sys, self.t, &self.y, t_end)
+            .map_err(|e| self.error(e.to_string()))?;
+        match step {
+            Step::Rejected => self.stats.rejected += 1,
+            Step::Root { t, theta } => {
+                self.stats.steps += 1;
+                return self.take_event(t, theta);
             }
-            return Ok(());
+            Step::Accepted { t, .. } => {
+                self.stats.steps += 1;
+                self.stalled = 0;
+                self.y.copy_from_slice(self.solver.y_new());
+                self.t = t;
+                self.pin_theta();
+                let n = self.sys.n();
+                let src = self.acoustics.source(&self.solver.stepper.f0()[n..]);
+                let sv = self.acoustics.source(&self.y[n..2 * n]);
+                let period = self.period(self.t, &self.y);
+                self.acoustics.advance(self.t, src, sv, period);
+            }
         }
-        let proposal = self.ctrl.propose(h, err, order, true);
-        let t_new = if last { t_end } else { t + h };
-        self.sys
-            .eval_roots(t + h, self.stepper.y_new(), &mut self.roots_new);
-        let crossed = (0..self.roots_new.len())
-            .any(|i| (self.roots_prev[i] > 0.0) != (self.roots_new[i] > 0.0));
-        self.stats.steps += 1;
-        if crossed {
-            self.stepper.prepare_dense(&self.sys, t, &self.y, h);
-            let theta = self.earliest_root(t, h);
-            self.h_next = proposal;
-            return self.take_event(t + theta * h, theta);
-        }
-        self.stalled = 0;
-        self.stepper.accept();
-        self.y.copy_from_slice(self.stepper.y_new());
-        self.t = t_new;
-        self.pin_theta();
-        self.roots_prev.copy_from_slice(&self.roots_new);
-        // A step cut short by the stop time says little about the next one.
-        self.h_next = if last {
-            proposal.max(self.h_next)
-        } else {
-            proposal
-        };
-        let n = self.sys.n();
-        let src = self.acoustics.source(&self.stepper.f0()[n..]);
-        let sv = self.acoustics.source(&self.y[n..2 * n]);
-        let period = self.period(self.t, &self.y);
-        self.acoustics.advance(self.t, src, sv, period);
         Ok(())
-    }
-
-    /// Fraction of the attempted step at which the first root lies (on the dense output).
-    fn earliest_root(&mut self, t: f64, h: f64) -> f64 {
-        let tol = (4.0 * f64::EPSILON * t.abs().max(h) / h).max(1e-13);
-        let mut best = f64::INFINITY;
-        for i in 0..self.roots_new.len() {
-            let (a, b) = (self.roots_prev[i], self.roots_new[i]);
-            if (a > 0.0) == (b > 0.0) {
-                continue;
-            }
-            let r = self.sys.roots[i];
-            let (sys, stepper, y) = (&self.sys, &self.stepper, &mut self.y_ev);
-            let f = |th: f64| {
-                stepper.dense(th, y);
-                sys.root_value(r, t + th * h, y)
-            };
-            let th = events::illinois(f, 0.0, a, 1.0, b, tol);
-            best = best.min(th);
-        }
-        best
     }
 
     /// Cut the step at the located root: state from the dense output, switch the element's
     /// mode, restart the stepper.
     fn take_event(&mut self, t_ev: f64, theta: f64) -> Result<(), SimError> {
-        self.stepper.dense(theta, &mut self.y_ev);
+        self.solver.dense(theta, &mut self.y_ev);
         let n = self.sys.n();
         // The acoustic source up to the event uses the old mode (left limit).
         self.sys.rhs(t_ev, &self.y_ev, &mut self.f_ev);
@@ -1132,7 +984,7 @@ impl Simulator {
             }
         }
         self.refresh();
-        let src = self.acoustics.source(&self.stepper.f0()[n..]);
+        let src = self.acoustics.source(&self.solver.stepper.f0()[n..]);
         self.acoustics.jump(src);
         Ok(())
     }
@@ -1148,7 +1000,7 @@ impl Simulator {
     fn fill_outputs(&mut self) {
         let n = self.sys.n();
         let (t, y) = (self.t, &self.y);
-        let f = self.stepper.f0();
+        let f = self.solver.stepper.f0();
         let o = &mut self.outputs;
         let mut k = 0;
         let mut push = |v: f64| {
@@ -1198,7 +1050,7 @@ impl Simulator {
     /// `_u` (orders 1, 2), `_v` (order 1) and `_dte` (order 1). `None` otherwise.
     pub fn output_derivative(&self, index: usize, order: u32) -> Option<f64> {
         let n = self.sys.n();
-        let f = self.stepper.f0();
+        let f = self.solver.stepper.f0();
         if index < 3 * n {
             let (i, which) = (index / 3, index % 3);
             return match (which, order) {
@@ -1226,14 +1078,14 @@ impl Simulator {
         w.f64(self.options.max_step);
         w.f64(self.t);
         w.f64s(&self.y);
-        w.f64s(self.stepper.f0());
+        w.f64s(self.solver.stepper.f0());
         w.u64(u64::from(self.f0_valid));
         w.i8s(&self.sys.mode);
         let clipped: Vec<i8> = self.sys.clipped.iter().map(|&c| i8::from(c)).collect();
         w.i8s(&clipped);
         let sliding: Vec<i8> = self.sys.sliding.iter().map(|&c| i8::from(c)).collect();
         w.i8s(&sliding);
-        w.f64s(&self.roots_prev);
+        w.f64s(&self.solver.roots_prev);
         let inp = &self.sys.inputs;
         let signals = [inp.speed, inp.mesh_load, inp.drive_torque, inp.load_torque];
         let meshes = &self.sys.meshes;
@@ -1245,8 +1097,8 @@ impl Simulator {
         {
             w.f64s(&[s.v, s.d1, s.d2, s.t0]);
         }
-        w.f64(self.h_next);
-        w.f64(self.ctrl.err_old);
+        w.f64(self.solver.h_next);
+        w.f64(self.solver.ctrl.err_old);
         for &c in &self.contact_events {
             w.u64(c);
         }
@@ -1314,7 +1166,7 @@ impl Simulator {
         };
         s.t = r.f64()?;
         r.f64s_into(&mut s.y, "state vector")?;
-        r.f64s_into(s.stepper.f0_mut(), "derivative")?;
+        r.f64s_into(s.solver.stepper.f0_mut(), "derivative")?;
         s.f0_valid = r.u64()? == 1;
         r.i8s_into(&mut s.sys.mode, "contact modes")?;
         let mut clipped = vec![0i8; s.sys.clipped.len()];
@@ -1326,7 +1178,7 @@ impl Simulator {
         for (c, &v) in s.sys.sliding.iter_mut().zip(&clipped) {
             *c = v != 0;
         }
-        r.f64s_into(&mut s.roots_prev, "root values")?;
+        r.f64s_into(&mut s.solver.roots_prev, "root values")?;
         let mut sig = [0.0; 4];
         let sys = &mut s.sys;
         let inp = &mut sys.inputs;
@@ -1350,8 +1202,8 @@ impl Simulator {
                 t0: sig[3],
             };
         }
-        s.h_next = r.f64()?;
-        s.ctrl.err_old = r.f64()?;
+        s.solver.h_next = r.f64()?;
+        s.solver.ctrl.err_old = r.f64()?;
         for c in s.contact_events.iter_mut() {
             *c = r.u64()?;
         }

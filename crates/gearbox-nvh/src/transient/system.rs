@@ -574,13 +574,7 @@ impl System {
         p
     }
 
-    /// Root function values; positive means "inside the contact region" of its boundary.
-    pub fn eval_roots(&self, t: f64, y: &[f64], out: &mut [f64]) {
-        for (r, o) in self.roots.iter().zip(out.iter_mut()) {
-            *o = self.root_value(*r, t, y);
-        }
-    }
-
+    /// Value of a root function; positive means "inside the contact region" of its boundary.
     #[inline]
     pub fn root_value(&self, r: RootFn, t: f64, y: &[f64]) -> f64 {
         let nm = self.meshes.len();
@@ -778,6 +772,40 @@ impl System {
                 y[..n].copy_from_slice(q.as_slice());
             }
         }
+    }
+}
+
+/// The solvers see the system in its current contact mode: its roots are the contact
+/// boundaries and the no-pull switch of each mesh.
+impl crate::ode::OdeSystem for System {
+    fn len(&self) -> usize {
+        self.layout.len
+    }
+
+    fn n_err(&self) -> usize {
+        self.layout.n_err
+    }
+
+    fn atol(&self) -> &[f64] {
+        &self.atol
+    }
+
+    fn rtol(&self) -> &[f64] {
+        &self.rtol
+    }
+
+    #[inline]
+    fn rhs(&self, t: f64, y: &[f64], dy: &mut [f64]) {
+        System::rhs(self, t, y, dy);
+    }
+
+    fn n_roots(&self) -> usize {
+        self.roots.len()
+    }
+
+    #[inline]
+    fn root(&self, i: usize, t: f64, y: &[f64]) -> f64 {
+        self.root_value(self.roots[i], t, y)
     }
 }
 

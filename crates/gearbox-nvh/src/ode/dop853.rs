@@ -7,7 +7,7 @@
 // Index loops over parallel buffers are the clearest form of these kernels.
 #![allow(clippy::needless_range_loop)]
 
-use super::super::system::System;
+use super::OdeSystem;
 
 const C: [f64; 16] = [
     0.0,
@@ -287,9 +287,9 @@ impl Dop853 {
     /// Stage `s`: `k_s = f(t + c_s h, y + h sum a_sj k_j)`. The work integrals (components from
     /// `n_dyn` on) are pure quadratures that `f` does not read, so intermediate stages combine
     /// only the dynamic components; `full` combines all (the new solution).
-    fn stage(&mut self, sys: &System, t: f64, y: &[f64], h: f64, s: usize, full: bool) {
+    fn stage<S: OdeSystem>(&mut self, sys: &S, t: f64, y: &[f64], h: f64, s: usize, full: bool) {
         let len = self.len;
-        let m = if full { len } else { sys.layout.n_err };
+        let m = if full { len } else { sys.n_err() };
         self.ytmp[..m].copy_from_slice(&y[..m]);
         for &(j, a) in A[s] {
             let c = h * a;
@@ -304,7 +304,7 @@ impl Dop853 {
 
     /// One attempted step; `f0` must hold `f(t, y)`. Returns the error norm (infinite when
     /// the candidate is not finite).
-    pub fn attempt(&mut self, sys: &System, t: f64, y: &[f64], h: f64) -> f64 {
+    pub fn attempt<S: OdeSystem>(&mut self, sys: &S, t: f64, y: &[f64], h: f64) -> f64 {
         for s in 1..N_STEP - 1 {
             self.stage(sys, t, y, h, s, false);
         }
@@ -314,8 +314,8 @@ impl Dop853 {
         self.error_norm(sys, y, h)
     }
 
-    fn error_norm(&self, sys: &System, y: &[f64], h: f64) -> f64 {
-        let (len, n) = (self.len, sys.layout.n_err);
+    fn error_norm<S: OdeSystem>(&self, sys: &S, y: &[f64], h: f64) -> f64 {
+        let (len, n) = (self.len, sys.n_err());
         let (mut s5, mut s3) = (0.0, 0.0);
         for i in 0..n {
             let (mut e5, mut e3) = (0.0, 0.0);
@@ -324,7 +324,7 @@ impl Dop853 {
                 e5 += E5[j] * k;
                 e3 += E3[j] * k;
             }
-            let sc = sys.atol[i] + sys.rtol[i] * y[i].abs().max(self.ynew[i].abs());
+            let sc = sys.atol()[i] + sys.rtol()[i] * y[i].abs().max(self.ynew[i].abs());
             s5 += (e5 / sc).powi(2);
             s3 += (e3 / sc).powi(2);
         }
@@ -339,7 +339,7 @@ impl Dop853 {
     }
 
     /// Build the continuous extension of the attempted step (three more stages).
-    pub fn prepare_dense(&mut self, sys: &System, t: f64, y: &[f64], h: f64) {
+    pub fn prepare_dense<S: OdeSystem>(&mut self, sys: &S, t: f64, y: &[f64], h: f64) {
         for s in N_STEP..N_EXT {
             self.stage(sys, t, y, h, s, false);
         }

@@ -9,7 +9,7 @@
 // Index loops over parallel buffers are the clearest form of these kernels.
 #![allow(clippy::needless_range_loop)]
 
-use super::super::system::System;
+use super::OdeSystem;
 
 const GAMMA: f64 = 2.0 - std::f64::consts::SQRT_2;
 const D: f64 = GAMMA / 2.0;
@@ -96,11 +96,11 @@ impl TrBdf2 {
         &self.err
     }
 
-    fn jacobian(&mut self, sys: &System, t: f64, y: &[f64]) {
+    fn jacobian<S: OdeSystem>(&mut self, sys: &S, t: f64, y: &[f64]) {
         let nd = self.n_dyn;
         self.tmp.copy_from_slice(y);
         for j in 0..nd {
-            let scale = y[j].abs().max(1e6 * sys.atol[j]);
+            let scale = y[j].abs().max(1e6 * sys.atol()[j]);
             let eps = f64::EPSILON.sqrt() * scale;
             self.tmp[j] = y[j] + eps;
             let inv = 1.0 / (self.tmp[j] - y[j]);
@@ -126,7 +126,7 @@ impl TrBdf2 {
     /// Solve the stage equation `z = base + D*h*f(tz, z)` by simplified Newton, `z` holding the
     /// predictor on entry; `base` is in `self.tmp`. Leaves `f(tz, z)` in `fz`. Returns the number
     /// of iterations, `None` when Newton does not converge.
-    fn newton(sys: &System, parts: NewtonParts<'_>, tz: f64, h: f64) -> Option<usize> {
+    fn newton<S: OdeSystem>(sys: &S, parts: NewtonParts<'_>, tz: f64, h: f64) -> Option<usize> {
         let NewtonParts {
             z,
             fz,
@@ -146,7 +146,7 @@ impl TrBdf2 {
             let mut norm = 0.0;
             for i in 0..n_dyn {
                 z[i] += res[i];
-                let sc = sys.atol[i] + sys.rtol[i] * z[i].abs();
+                let sc = sys.atol()[i] + sys.rtol()[i] * z[i].abs();
                 norm += (res[i] / sc).powi(2);
             }
             let norm = (norm / n_dyn.max(1) as f64).sqrt();
@@ -173,7 +173,7 @@ impl TrBdf2 {
     /// One attempted step; `f0` must hold `f(t, y)`. The Jacobian is kept across steps while
     /// Newton converges quickly; a failure with a kept Jacobian retries with a fresh one.
     /// Returns false when Newton failed (the caller shrinks the step).
-    pub fn attempt(&mut self, sys: &System, t: f64, y: &[f64], h: f64) -> bool {
+    pub fn attempt<S: OdeSystem>(&mut self, sys: &S, t: f64, y: &[f64], h: f64) -> bool {
         self.h = h;
         self.y0.copy_from_slice(y);
         for retry in 0..2 {
@@ -208,7 +208,7 @@ impl TrBdf2 {
 
     /// Both stages and the error estimate with the current Newton matrix; the largest number of
     /// Newton iterations, `None` if a stage did not converge.
-    fn stages(&mut self, sys: &System, t: f64, y: &[f64], h: f64) -> Option<usize> {
+    fn stages<S: OdeSystem>(&mut self, sys: &S, t: f64, y: &[f64], h: f64) -> Option<usize> {
         let len = self.len;
         for i in 0..len {
             self.tmp[i] = y[i] + D * h * self.f0[i];
