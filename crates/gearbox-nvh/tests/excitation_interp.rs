@@ -6,23 +6,10 @@ use gearbox_nvh::excitation::{
     PeriodicSpline, StreamedValue, ToothIndexed,
 };
 use gearbox_nvh::model::format::Harmonic;
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 use std::f64::consts::TAU;
+use test_support::alloc::{count, Counting};
 
 /// Counts allocations of the current thread, so tests running in parallel do not disturb it.
-struct Counting;
-thread_local!(static ALLOCS: Cell<usize> = const { Cell::new(0) });
-#[allow(unsafe_code)]
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        ALLOCS.with(|c| c.set(c.get() + 1));
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        unsafe { System.dealloc(p, l) }
-    }
-}
 #[global_allocator]
 static A: Counting = Counting;
 
@@ -198,21 +185,26 @@ fn tooth_indexed_runout_and_errors_follow_their_conventions() {
     assert!(dp == 0.0 && (dg + 8e-6 * (0.3f64 - 1.0).sin()).abs() < 1e-20);
 }
 
+/// A mesh TE of two harmonics: 1 um at phase 0.2 and 0.3 um at phase 1.0.
+fn two_harmonic_te() -> FourierSeries {
+    FourierSeries::new(
+        0.0,
+        &[
+            Harmonic {
+                amp: 1e-6,
+                phase: 0.2,
+            },
+            Harmonic {
+                amp: 0.3e-6,
+                phase: 1.0,
+            },
+        ],
+    )
+}
+
 fn sample_excitation() -> Excitation {
     let fm = FourierMesh {
-        te: FourierSeries::new(
-            0.0,
-            &[
-                Harmonic {
-                    amp: 1e-6,
-                    phase: 0.2,
-                },
-                Harmonic {
-                    amp: 0.3e-6,
-                    phase: 1.0,
-                },
-            ],
-        ),
+        te: two_harmonic_te(),
         k_mean: 1.2e9,
         kappa: FourierSeries::new(
             0.0,
@@ -310,26 +302,19 @@ fn evaluation_does_not_allocate() {
         MeshExcitation::Streamed,
     ] {
         ex.source = source;
-        let before = ALLOCS.with(|c| c.get());
-        for j in 0..1000 {
-            let t = j as f64 * 1e-5;
-            acc += ex
-                .sample(&MeshArg::kinematic(t, omega * t, omega, 23, 67, 1500.0))
-                .e;
-        }
-        assert_eq!(
-            ALLOCS.with(|c| c.get()),
-            before,
-            "allocation inside sample()"
-        );
+        let ((), n) = count(|| {
+            for j in 0..1000 {
+                let t = j as f64 * 1e-5;
+                acc += ex
+                    .sample(&MeshArg::kinematic(t, omega * t, omega, 23, 67, 1500.0))
+                    .e;
+            }
+        });
+        assert_eq!(n, 0, "allocation inside sample()");
     }
     assert!(acc.is_finite());
-    let before = ALLOCS.with(|c| c.get());
-    let v = std::hint::black_box(vec![1u8; 16]);
-    assert!(
-        ALLOCS.with(|c| c.get()) > before && v.len() == 16,
-        "the counter counts"
-    );
+    let (v, n) = count(|| std::hint::black_box(vec![1u8; 16]));
+    assert!(n > 0 && v.len() == 16, "the counter counts");
 }
 
 #[test]
@@ -337,19 +322,7 @@ fn streamed_input_interpolation_error_is_within_the_taylor_bound() {
     // A master streaming a Fourier TE with value + p derivatives per communication step errs
     // by at most bound(p+1) (phi' dt)^(p+1) / (p+1)!; check the bound holds and is not loose
     // by more than 10x for p = 0, 1, 2.
-    let te = FourierSeries::new(
-        0.0,
-        &[
-            Harmonic {
-                amp: 1e-6,
-                phase: 0.2,
-            },
-            Harmonic {
-                amp: 0.3e-6,
-                phase: 1.0,
-            },
-        ],
-    );
+    let te = two_harmonic_te();
     let phi_dot = 23.0 * 3000.0 / 60.0 * TAU;
     let dt = 2e-5;
     let derivs = |p: f64| -> [f64; 3] {

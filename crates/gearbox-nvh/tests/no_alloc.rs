@@ -1,9 +1,8 @@
 //! `advance_to` (and the per-communication-step calls around it) allocate nothing after
 //! warm-up: a counting global allocator in its own test binary proves it.
 //!
-//! The allocator needs `unsafe impl GlobalAlloc` (forwarding to the system allocator); this
-//! test crate is not the library, whose `deny(unsafe_code)` stays untouched.
-#![allow(unsafe_code)]
+//! The allocator is `test_support::alloc::Counting` (it forwards to the system allocator and
+//! counts the test's own thread).
 
 mod common;
 
@@ -11,35 +10,10 @@ use common::benchmark_with;
 use gearbox_nvh::excitation::{Descriptor, Excitation};
 use gearbox_nvh::model::Model;
 use gearbox_nvh::transient::{Input, Method, Simulator, SolverOptions};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
-struct Counting;
-
-thread_local! {
-    static ALLOCATIONS: Cell<u64> = const { Cell::new(0) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.with(|c| c.set(c.get() + 1));
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.with(|c| c.set(c.get() + 1));
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
+use test_support::alloc::{count as count_allocations, Counting};
 
 #[global_allocator]
 static GLOBAL: Counting = Counting;
-
-fn allocations() -> u64 {
-    ALLOCATIONS.with(|c| c.get())
-}
 
 /// Communication steps of 1e-4 s with input changes in between; returns allocations counted
 /// after a warm-up of 0.01 s.
@@ -55,17 +29,17 @@ fn count(model: &Model, method: Method, exc: Option<&Excitation>) -> u64 {
     }
     sim.advance_to(0.01).unwrap();
     let mut sink = 0.0;
-    let before = allocations();
-    for k in 1..=200 {
-        let t = 0.01 + k as f64 * 1e-4;
-        sim.set_input(Input::Speed, 3000.0 + k as f64);
-        sim.set_input_derivative(Input::Speed, 1, 1000.0);
-        sim.set_input(Input::TeExt(0), 1e-9 * (k as f64).sin());
-        sim.advance_to(t).unwrap();
-        sink += sim.outputs().iter().sum::<f64>();
-        sink += sim.output_derivative(0, 1).unwrap_or(0.0);
-    }
-    let used = allocations() - before;
+    let ((), used) = count_allocations(|| {
+        for k in 1..=200 {
+            let t = 0.01 + k as f64 * 1e-4;
+            sim.set_input(Input::Speed, 3000.0 + k as f64);
+            sim.set_input_derivative(Input::Speed, 1, 1000.0);
+            sim.set_input(Input::TeExt(0), 1e-9 * (k as f64).sin());
+            sim.advance_to(t).unwrap();
+            sink += sim.outputs().iter().sum::<f64>();
+            sink += sim.output_derivative(0, 1).unwrap_or(0.0);
+        }
+    });
     assert!(sink.is_finite());
     assert!(sim.stats().steps > 200);
     used
@@ -74,9 +48,8 @@ fn count(model: &Model, method: Method, exc: Option<&Excitation>) -> u64 {
 #[test]
 fn advance_to_allocates_nothing() {
     // The counter sees allocations (so a zero below means something).
-    let before = allocations();
-    let probe: Vec<u8> = Vec::with_capacity(16);
-    assert!(allocations() > before && probe.capacity() >= 16);
+    let (probe, n) = count_allocations(|| Vec::<u8>::with_capacity(16));
+    assert!(n > 0 && probe.capacity() >= 16);
     let linear = Model::benchmark();
     let backlash = benchmark_with(|v| {
         v["meshes"][0]["backlash"] = 1e-7.into();
