@@ -6,6 +6,8 @@ the library's own transient simulator in GNVH_REF_CSV.
 """
 import os
 import pathlib
+import subprocess
+import sys
 
 import pytest
 
@@ -27,6 +29,25 @@ def fmu():
 @pytest.fixture(scope="session")
 def ref_csv():
     return str(_path("GNVH_REF_CSV"))
+
+
+def _fmutool_check(fmu):
+    """Run fmu-manipulation-toolbox's `fmutool -check` on `fmu`; assert it exits with 0,
+    reports no semantic error and prints no ERROR or WARNING line; return its output."""
+    exe = pathlib.Path(sys.executable).with_name("fmutool")
+    p = subprocess.run([str(exe), "-input", str(fmu), "-check"], capture_output=True, text=True)
+    out = p.stdout + p.stderr
+    assert p.returncode == 0, out
+    assert "No semantic error" in out, out
+    bad = [l for l in out.splitlines() if l.startswith(("ERROR", "WARNING"))]
+    assert bad == [], out
+    return out
+
+
+@pytest.fixture(scope="session")
+def fmutool_check():
+    """The static check of fmu-manipulation-toolbox, as a function of the FMU's path."""
+    return _fmutool_check
 
 
 def pytest_configure(config):

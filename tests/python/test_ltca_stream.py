@@ -127,15 +127,8 @@ def test_packaged_sample_descriptor_validates_and_runs_in_fmpy(ltca_fmu):
     assert np.max(np.abs(r["gr_mesh_force"] - f["gr_mesh_force"])) > 0.01 * np.ptp(f["gr_mesh_force"])
 
 
-def test_fmutool_check_of_the_packaged_descriptor_fmu_reports_nothing(ltca_fmu):
-    import subprocess
-    import sys
-    exe = pathlib.Path(sys.executable).with_name("fmutool")
-    p = subprocess.run([str(exe), "-input", ltca_fmu, "-check"], capture_output=True, text=True)
-    out = p.stdout + p.stderr
-    assert p.returncode == 0, out
-    assert "No semantic error" in out, out
-    assert [l for l in out.splitlines() if l.startswith(("ERROR", "WARNING"))] == [], out
+def test_fmutool_check_of_the_packaged_descriptor_fmu_reports_nothing(ltca_fmu, fmutool_check):
+    fmutool_check(ltca_fmu)
 
 
 def _input_error_bound(stream, h, derivatives, force):

@@ -3,6 +3,7 @@
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::Command;
+use test_support::cli::{self, Cli, Run};
 
 const IDS: [&str; 33] = [
     "f1",
@@ -41,14 +42,11 @@ const IDS: [&str; 33] = [
 ];
 
 fn tool() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_gearbox-nvh"))
+    Cli::new(env!("CARGO_BIN_EXE_gearbox-nvh")).command()
 }
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("gearbox-nvh-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    cli::scratch("gearbox-nvh-cli", name)
 }
 
 fn read_json(p: &Path) -> Value {
@@ -59,17 +57,8 @@ fn read_json(p: &Path) -> Value {
 fn benchmark_json_has_every_row_and_a_manifest() {
     let dir = scratch("bench");
     let out = dir.join("bench.json");
-    let run = tool()
-        .args(["benchmark", "--json"])
-        .arg(&out)
-        .output()
-        .unwrap();
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
-    let stdout = String::from_utf8_lossy(&run.stdout);
+    let run = tool().args(["benchmark", "--json"]).arg(&out).run_ok();
+    let stdout = cli::stdout(&run);
     assert!(stdout.contains("all 33 rows pass"), "{stdout}");
     let v = read_json(&out);
     let rows = v["rows"].as_array().unwrap();
@@ -96,14 +85,10 @@ fn benchmark_fails_with_a_non_zero_exit_code_when_a_row_fails() {
     let text = gearbox_nvh::model::BENCHMARK_JSON.replace("\"mass\": 25.0", "\"mass\": 26.0");
     let model = dir.join("heavy_panel.json");
     std::fs::write(&model, text).unwrap();
-    let run = tool()
-        .args(["benchmark", "--model"])
-        .arg(&model)
-        .output()
-        .unwrap();
+    let run = tool().args(["benchmark", "--model"]).arg(&model).run();
     assert_eq!(run.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&run.stdout).contains(" NO"));
-    assert!(String::from_utf8_lossy(&run.stderr).contains("outside tolerance"));
+    assert!(cli::stdout(&run).contains(" NO"));
+    assert!(cli::stderr(&run).contains("outside tolerance"));
 }
 
 #[test]
@@ -117,10 +102,8 @@ fn modes_of_a_model_file() {
         .arg(&model)
         .arg("--json")
         .arg(&out)
-        .output()
-        .unwrap();
-    assert!(run.status.success());
-    assert!(String::from_utf8_lossy(&run.stdout).contains("1163.286"));
+        .run_ok();
+    assert!(cli::stdout(&run).contains("1163.286"));
     let v = read_json(&out);
     assert!((v["frequency_hz"][1].as_f64().unwrap() - 1163.29).abs() < 0.005);
     let m = read_json(&dir.join("modes.json.manifest.json"));
@@ -133,9 +116,9 @@ fn malformed_model_file_is_refused_naming_the_field() {
     let model = dir.join("bad.json");
     let text = gearbox_nvh::model::BENCHMARK_JSON.replace("\"mass\": 12.0", "\"mass\": -12.0");
     std::fs::write(&model, text).unwrap();
-    let run = tool().arg("modes").arg(&model).output().unwrap();
+    let run = tool().arg("modes").arg(&model).run();
     assert_eq!(run.status.code(), Some(1));
-    let err = String::from_utf8_lossy(&run.stderr);
+    let err = cli::stderr(&run);
     assert!(
         err.contains("bad.json")
             && err.contains("coordinates[2].mass")
@@ -155,14 +138,8 @@ fn sweep_writes_csv_plot_and_manifest() {
         .arg(&csv)
         .arg("--plot")
         .arg(&png)
-        .output()
-        .unwrap();
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
-    assert!(String::from_utf8_lossy(&run.stdout).contains("maximum: 73.628 dB at 3034.1 rpm"));
+        .run_ok();
+    assert!(cli::stdout(&run).contains("maximum: 73.628 dB at 3034.1 rpm"));
     let text = std::fs::read_to_string(&csv).unwrap();
     assert_eq!(text.lines().count(), 502);
     assert!(text.starts_with("rpm,frequency_hz,u_m,v_m_s,a_m_s2,spl_db"));
@@ -177,7 +154,7 @@ fn sweep_writes_csv_plot_and_manifest() {
 fn montecarlo_with_variations_on_the_command_line() {
     let dir = scratch("mc");
     let (csv, png) = (dir.join("mc.csv"), dir.join("mc.png"));
-    let run = tool()
+    tool()
         .args([
             "montecarlo",
             "--samples",
@@ -193,13 +170,7 @@ fn montecarlo_with_variations_on_the_command_line() {
         .arg(&csv)
         .arg("--plot")
         .arg(&png)
-        .output()
-        .unwrap();
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+        .run_ok();
     let text = std::fs::read_to_string(&csv).unwrap();
     assert!(text.starts_with("sample,k34,damping,spl_db"));
     assert_eq!(text.lines().count(), 201);
@@ -213,17 +184,13 @@ fn montecarlo_with_variations_on_the_command_line() {
 
 #[test]
 fn montecarlo_refuses_a_malformed_variation() {
-    let run = tool()
-        .args(["montecarlo", "--vary", "k34=hsg_k34"])
-        .output()
-        .unwrap();
+    let run = tool().args(["montecarlo", "--vary", "k34=hsg_k34"]).run();
     assert_eq!(run.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&run.stderr).contains("--vary `k34=hsg_k34`"));
+    assert!(cli::stderr(&run).contains("--vary `k34=hsg_k34`"));
     let run = tool()
         .args(["montecarlo", "--vary", "x=hsg_nope:0.1"])
-        .output()
-        .unwrap();
-    assert!(String::from_utf8_lossy(&run.stderr).contains("hsg_nope"));
+        .run();
+    assert!(cli::stderr(&run).contains("hsg_nope"));
 }
 
 #[test]
@@ -238,8 +205,7 @@ fn montecarlo_with_variations_from_a_file_matches_the_command_line_form() {
     let from_file = tool()
         .args(["montecarlo", "--samples", "100", "--variations"])
         .arg(&file)
-        .output()
-        .unwrap();
+        .run_ok();
     let from_args = tool()
         .args([
             "montecarlo",
@@ -248,25 +214,15 @@ fn montecarlo_with_variations_from_a_file_matches_the_command_line_form() {
             "--vary",
             "k34=hsg_k34:0.08",
         ])
-        .output()
-        .unwrap();
-    assert!(
-        from_file.status.success(),
-        "{}",
-        String::from_utf8_lossy(&from_file.stderr)
-    );
+        .run();
     assert_eq!(from_file.stdout, from_args.stdout);
     std::fs::write(
         &file,
         r#"[{"name": "k34", "parameters": ["hsg_k34"], "sdev": 0.08}]"#,
     )
     .unwrap();
-    let bad = tool()
-        .args(["montecarlo", "--variations"])
-        .arg(&file)
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&bad.stderr);
+    let bad = tool().args(["montecarlo", "--variations"]).arg(&file).run();
+    let err = cli::stderr(&bad);
     assert!(
         err.contains("vars.json") && err.contains("[0]") && err.contains("sdev"),
         "{err}"
@@ -281,24 +237,15 @@ fn package_ships_an_excitation_descriptor_and_refuses_a_malformed_one() {
         "/../../examples/data/spur_23x67_synthetic.json"
     );
     // the cdylib cargo built for the tests
-    let lib = Path::new(env!("CARGO_BIN_EXE_gearbox-nvh"))
-        .parent()
-        .unwrap()
-        .join("deps/libgearbox_nvh_fmu.so");
+    let lib = test_support::fmi::library_path();
     let out = dir.join("ltca.fmu");
-    let run = tool()
+    tool()
         .arg("package")
         .args(["--excitation", sample, "--no-licenses", "-o"])
         .arg(&out)
         .arg("--library")
         .arg(&lib)
-        .output()
-        .unwrap();
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+        .run_ok();
     let mut zip = zip::ZipArchive::new(std::fs::File::open(&out).unwrap()).unwrap();
     let mut text = String::new();
     std::io::Read::read_to_string(
@@ -328,10 +275,9 @@ fn package_ships_an_excitation_descriptor_and_refuses_a_malformed_one() {
         .arg(dir.join("bad.fmu"))
         .arg("--library")
         .arg(&lib)
-        .output()
-        .unwrap();
+        .run();
     assert_eq!(run.status.code(), Some(1));
-    let err = String::from_utf8_lossy(&run.stderr);
+    let err = cli::stderr(&run);
     assert!(
         err.contains("bad.json") && err.contains("levels[1].load"),
         "{err}"

@@ -2,14 +2,13 @@
 //! FMU, parses the modelDescription with its own schema, loads the library and runs it.
 //! The results equal the library's own transient on the same communication grid.
 
-use test_support::fmi as fmi_common;
+mod common;
 
 use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{CoSimulation, Common};
 use fmi::traits::FmiImport;
-use gearbox_nvh::model::{Model, BENCHMARK_JSON};
-use gearbox_nvh::transient::{Input, Simulator, SolverOptions};
-use gearbox_nvh_cli::package::{write_fmu, FmuContents};
+use gearbox_nvh::model::Model;
+use gearbox_nvh::transient::Simulator;
 use gearbox_nvh_fmu::variables::{Binding, VarType};
 use gearbox_nvh_fmu::VariableTable;
 use std::path::PathBuf;
@@ -18,19 +17,7 @@ fn fmu_path() -> PathBuf {
     let dir = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
         .join("target/test-fmu/fmi-crate");
     std::fs::create_dir_all(&dir).unwrap();
-    let out = dir.join("GearboxNVH.fmu");
-    write_fmu(
-        &FmuContents {
-            model: &Model::benchmark(),
-            model_json: BENCHMARK_JSON,
-            library: &fmi_common::library_path(),
-            licenses: None,
-            excitation: None,
-        },
-        &out,
-    )
-    .unwrap();
-    out
+    common::benchmark_fmu(&dir)
 }
 
 /// Run the FMU in the `fmi` crate at `rpm`; Real outputs after every step of `h`.
@@ -79,22 +66,9 @@ fn fmi_crate_runs_the_fmu_like_the_library_transient() {
         .iter()
         .map(|n| specs.iter().position(|s| &s.name == n).unwrap())
         .collect();
-    let mut sim = Simulator::new(
-        &model,
-        &gearbox_nvh_fmu::instance::solver_options(&model, &SolverOptions::default()),
-    )
-    .unwrap();
-    sim.set_time(0.0);
     // the calls the FMU makes at initialization: every input once, in table order, at its
     // start value or the master's value
-    for s in Simulator::input_specs(&model) {
-        let v = if s.input == Input::Speed {
-            3000.0
-        } else {
-            s.start
-        };
-        sim.set_input(s.input, v);
-    }
+    let mut sim = common::simulator_as_the_fmu_starts(&model, 3000.0);
     let mut lib_rows = Vec::new();
     for n in 0..rows.len() {
         // the master's arithmetic: doStep(n*h, h) ends at n*h + h

@@ -5,11 +5,12 @@
 //! Needs the virtual environment of ci/setup-python.sh at `.venv/`. Without it the test is
 //! skipped with a message, except when `CI=true`, where it fails.
 
+mod common;
+
 use test_support::fmi as fmi_common;
 
 use gearbox_nvh::model::{Model, BENCHMARK_JSON};
-use gearbox_nvh::transient::{Input, Simulator, SolverOptions};
-use gearbox_nvh_cli::package::{write_fmu, FmuContents};
+use gearbox_nvh::transient::Simulator;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -29,42 +30,12 @@ fn python() -> Option<PathBuf> {
     None
 }
 
-/// Package the benchmark from the cdylib of this build.
-fn fresh_fmu(dir: &Path) -> PathBuf {
-    let out = dir.join("GearboxNVH.fmu");
-    write_fmu(
-        &FmuContents {
-            model: &Model::benchmark(),
-            model_json: BENCHMARK_JSON,
-            library: &fmi_common::library_path(),
-            licenses: None,
-            excitation: None,
-        },
-        &out,
-    )
-    .unwrap();
-    out
-}
-
 /// The library's own transient at 3000 rpm on a 1e-4 s grid: the reference for fmpy.
 fn reference_csv(dir: &Path) -> PathBuf {
     let model = Model::benchmark();
     let specs = Simulator::output_specs(&model);
-    let mut sim = Simulator::new(
-        &model,
-        &gearbox_nvh_fmu::instance::solver_options(&model, &SolverOptions::default()),
-    )
-    .unwrap();
-    sim.set_time(0.0);
     // the calls the FMU makes at initialization (fmpy sets op_speed as a start value)
-    for s in Simulator::input_specs(&model) {
-        let v = if s.input == Input::Speed {
-            3000.0
-        } else {
-            s.start
-        };
-        sim.set_input(s.input, v);
-    }
+    let mut sim = common::simulator_as_the_fmu_starts(&model, 3000.0);
     let h = 1e-4;
     let mut text = String::from("time");
     for s in &specs {
@@ -106,19 +77,7 @@ fn variant_fmu(dir: &Path) -> PathBuf {
     v["acoustics"]["receivers"] = serde_json::json!([{ "name": "ac_mic", "distance": 1.0 }, { "name": "ac_far", "distance": 3.0 }]);
     let text = serde_json::to_string_pretty(&v).unwrap();
     let model = Model::from_json(&text, "variant").unwrap_or_else(|e| panic!("{e}"));
-    let out = dir.join("GearboxVariant.fmu");
-    write_fmu(
-        &FmuContents {
-            model: &model,
-            model_json: &text,
-            library: &fmi_common::library_path(),
-            licenses: None,
-            excitation: None,
-        },
-        &out,
-    )
-    .unwrap();
-    out
+    common::package(dir, "GearboxVariant.fmu", &model, &text, None)
 }
 
 const SAMPLE: &str = concat!(
@@ -131,19 +90,13 @@ fn ltca_fmu(dir: &Path) -> PathBuf {
     let model = Model::benchmark();
     let (name, bytes) =
         gearbox_nvh_cli::package::check_excitation(&model, Path::new(SAMPLE)).unwrap();
-    let out = dir.join("GearboxNVH_ltca.fmu");
-    write_fmu(
-        &FmuContents {
-            model: &model,
-            model_json: BENCHMARK_JSON,
-            library: &fmi_common::library_path(),
-            licenses: None,
-            excitation: Some((name, &bytes)),
-        },
-        &out,
+    common::package(
+        dir,
+        "GearboxNVH_ltca.fmu",
+        &model,
+        BENCHMARK_JSON,
+        Some((name, &bytes)),
     )
-    .unwrap();
-    out
 }
 
 /// The descriptor's mesh functions along the rigid kinematics at 300 rpm and a mesh load of
@@ -185,7 +138,8 @@ fn pytest(marker: &str) {
         .join("target/test-fmu")
         .join(marker.replace(' ', "_"));
     std::fs::create_dir_all(&dir).unwrap();
-    let fmu = fresh_fmu(&dir);
+    // the benchmark from the cdylib of this build
+    let fmu = common::benchmark_fmu(&dir);
     let csv = reference_csv(&dir);
     let variant = variant_fmu(&dir);
     let ltca = ltca_fmu(&dir);

@@ -1,34 +1,28 @@
 //! `gearbox-nvh simulate` as a user runs it.
 
 use std::f64::consts::PI;
-use std::path::PathBuf;
 use std::process::Command;
+use test_support::cli::{self, Cli, Run};
 
 fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_gearbox-nvh"))
+    Cli::new(env!("CARGO_BIN_EXE_gearbox-nvh")).command()
 }
 
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("gnvh-transient-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d.join(name)
+/// A fresh scratch directory for one test.
+fn tmp(name: &str) -> std::path::PathBuf {
+    cli::scratch("gnvh-transient-cli", name)
 }
 
 #[test]
 fn default_model_at_3000_rpm_gives_the_benchmark_panel_amplitude() {
-    let csv = tmp("run.csv");
+    let dir = tmp("run");
+    let csv = dir.join("run.csv");
     let out = bin()
         .args([
             "simulate", "--speed", "3000", "--t-end", "0.35", "--dt-out", "1e-5", "--out",
         ])
         .arg(&csv)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+        .run_ok();
     let text = std::fs::read_to_string(&csv).unwrap();
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
@@ -67,33 +61,28 @@ fn default_model_at_3000_rpm_gives_the_benchmark_panel_amplitude() {
         ((amp - 1.3914e-7) / 1.3914e-7).abs() < 5e-4,
         "panel amplitude {amp:e}"
     );
-    assert!(std::fs::metadata(tmp("run.csv.manifest.json")).is_ok());
-    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(std::fs::metadata(dir.join("run.csv.manifest.json")).is_ok());
+    let stdout = cli::stdout(&out);
     assert!(stdout.contains("hsg_panel_u = 1.391"), "{stdout}");
 }
 
 #[test]
 fn bad_ramp_is_refused_with_the_reason() {
-    let out = bin()
-        .args(["simulate", "--ramp", "1000:6000"])
-        .output()
-        .unwrap();
+    let out = bin().args(["simulate", "--ramp", "1000:6000"]).run();
     assert!(!out.status.success());
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = cli::stderr(&out);
     assert!(
         err.contains("--ramp 1000:6000: expected FROM:TO:SECONDS"),
         "{err}"
     );
-    let out = bin()
-        .args(["simulate", "--drive-torque", "10"])
-        .output()
-        .unwrap();
-    assert!(String::from_utf8_lossy(&out.stderr).contains("torque-driven model"));
+    let out = bin().args(["simulate", "--drive-torque", "10"]).run();
+    assert!(cli::stderr(&out).contains("torque-driven model"));
 }
 
 #[test]
 fn exponential_method_from_the_command_line() {
-    let csv = tmp("expo.csv");
+    let dir = tmp("expo");
+    let csv = dir.join("expo.csv");
     let out = bin()
         .args([
             "simulate",
@@ -110,16 +99,10 @@ fn exponential_method_from_the_command_line() {
             "--out",
         ])
         .arg(&csv)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let stdout = String::from_utf8_lossy(&out.stdout);
+        .run_ok();
+    let stdout = cli::stdout(&out);
     assert!(stdout.contains("hsg_panel_u = 1.391"), "{stdout}");
-    let manifest = std::fs::read_to_string(tmp("expo.csv.manifest.json")).unwrap();
+    let manifest = std::fs::read_to_string(dir.join("expo.csv.manifest.json")).unwrap();
     assert!(manifest.contains("Exponential"), "{manifest}");
     // A model with backlash is refused with the reason.
     let rattle = concat!(
@@ -135,10 +118,9 @@ fn exponential_method_from_the_command_line() {
             "--method",
             "exponential",
         ])
-        .output()
-        .unwrap();
+        .run();
     assert!(!out.status.success());
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = cli::stderr(&out);
     assert!(
         err.contains("exponential method needs a linear model"),
         "{err}"
