@@ -5,9 +5,10 @@
 //! The peer runs with `$GEARBOX_PYTHON`, else `.venv/bin/python`, else `python3`; without
 //! NumPy and SciPy it is reported as missing.
 
+mod common;
+
 use gearbox_nvh::benchmark;
 use gearbox_nvh::model::Model;
-use std::process::Command;
 use std::time::Instant;
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -28,32 +29,9 @@ fn ours(reps: usize) -> f64 {
     median(times)
 }
 
-fn python() -> String {
-    std::env::var("GEARBOX_PYTHON").unwrap_or_else(|_| {
-        let venv = concat!(env!("CARGO_MANIFEST_DIR"), "/../../.venv/bin/python");
-        if std::path::Path::new(venv).exists() {
-            venv.into()
-        } else {
-            "python3".into()
-        }
-    })
-}
-
 fn peer() -> Result<f64, String> {
-    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/../../bench/peer_benchmark.py");
-    let out = Command::new(python())
-        .arg(script)
-        .arg("3")
-        .output()
-        .map_err(|e| e.to_string())?;
-    if !out.status.success() {
-        return Err(String::from_utf8_lossy(&out.stderr)
-            .lines()
-            .last()
-            .unwrap_or("")
-            .to_string());
-    }
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).map_err(|e| e.to_string())?;
+    let out = common::run_peer("bench/peer_benchmark.py", &["3"])?;
+    let v: serde_json::Value = serde_json::from_slice(&out).map_err(|e| e.to_string())?;
     v["seconds"]
         .as_f64()
         .ok_or_else(|| "no timing in peer output".into())

@@ -11,11 +11,12 @@
 //! The peer runs with `$GEARBOX_PYTHON`, else `.venv/bin/python`, else `python3`. Under
 //! `cargo test --benches` (no `--bench` argument) only a short smoke run is done.
 
+mod common;
+
 use gearbox_nvh::model::{Model, BENCHMARK_JSON};
 use gearbox_nvh::transient::system::System;
 use gearbox_nvh::transient::{Input, Method, Simulator, SolverOptions};
 use std::fmt::Write;
-use std::process::Command;
 use std::time::Instant;
 
 const PEER_RTOL: f64 = 1e-8;
@@ -137,31 +138,41 @@ fn rhs_ns() -> f64 {
     best / n as f64 * 1e9
 }
 
-fn python() -> String {
-    std::env::var("GEARBOX_PYTHON").unwrap_or_else(|_| {
-        let venv = concat!(env!("CARGO_MANIFEST_DIR"), "/../../.venv/bin/python");
-        if std::path::Path::new(venv).exists() {
-            venv.into()
-        } else {
-            "python3".into()
-        }
-    })
+fn peer_once() -> Result<serde_json::Value, String> {
+    let out = common::run_peer(
+        "bench/peer_scipy.py",
+        &[&PEER_RTOL.to_string(), &ATOL.to_string()],
+    )?;
+    serde_json::from_slice(&out).map_err(|e| e.to_string())
 }
 
-fn peer_once() -> Result<serde_json::Value, String> {
-    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/../../bench/peer_scipy.py");
-    let out = Command::new(python())
-        .args([script, &PEER_RTOL.to_string(), &ATOL.to_string()])
-        .output()
-        .map_err(|e| e.to_string())?;
-    if !out.status.success() {
-        return Err(String::from_utf8_lossy(&out.stderr)
-            .lines()
-            .last()
-            .unwrap_or("")
-            .to_string());
+/// The first of `settings` (from the cheapest) whose run is as accurate against `reference`
+/// as the peer (`peer_err`; differences below the rounding level count as equal), else the
+/// last; with its run and error.
+fn as_accurate_as_the_peer<const N: usize>(
+    settings: [f64; N],
+    peer_err: Option<f64>,
+    reference: &[f64; 4],
+    mut run: impl FnMut(f64) -> Run,
+) -> (f64, Run, f64) {
+    let mut chosen = None;
+    for s in settings {
+        let r = run(s);
+        let err = rel_error(&r.q, reference);
+        let ok = peer_err.is_none_or(|pe| err <= pe.max(ROUNDING_LEVEL));
+        chosen = Some((s, r, err));
+        if ok {
+            break;
+        }
     }
-    serde_json::from_slice(&out.stdout).map_err(|e| e.to_string())
+    chosen.unwrap()
+}
+
+/// Our simulated seconds per wall second in `r`, and the ratio to the peer's as text.
+fn speed_and_ratio(c: &Case, r: &Run, peer_speed: Option<f64>) -> (f64, String) {
+    let ours = c.t_end / r.wall;
+    let ratio = peer_speed.map_or("-".into(), |s| format!("{:.0}x", ours / s));
+    (ours, ratio)
 }
 
 /// Best of three peer runs (per case and for the right-hand side); ours is best of five.
@@ -223,18 +234,11 @@ fn main() {
             rel_error(&f[..4], &reference)
         });
         let peer_speed = p.map(|p| p["t_end"].as_f64().unwrap() / p["wall"].as_f64().unwrap());
-        let mut chosen = None;
-        for rtol in [1e-8, 1e-9, 1e-10, 1e-11] {
-            let r = run(&c, rtol, 5);
-            let err = rel_error(&r.q, &reference);
-            let ok = peer_err.is_none_or(|pe| err <= pe.max(ROUNDING_LEVEL));
-            chosen = Some((rtol, r, err));
-            if ok {
-                break;
-            }
-        }
-        let (rtol, r, err) = chosen.unwrap();
-        let ours = c.t_end / r.wall;
+        let (rtol, r, err) =
+            as_accurate_as_the_peer([1e-8, 1e-9, 1e-10, 1e-11], peer_err, &reference, |rtol| {
+                run(&c, rtol, 5)
+            });
+        let (ours, ratio) = speed_and_ratio(&c, &r, peer_speed);
         let (pe, ps, pev) = match (peer_err, peer_speed, p) {
             (Some(e), Some(s), Some(p)) => (
                 format!("{e:.1e}"),
@@ -243,7 +247,6 @@ fn main() {
             ),
             _ => ("-".into(), "-".into(), "-".into()),
         };
-        let ratio = peer_speed.map_or("-".into(), |s| format!("{:.0}x", ours / s));
         println!("  {}: ours {ours:.2} (rtol {rtol:e}, error {err:.1e}), peer {ps} (error {pe}), ratio {ratio}", c.label);
         let _ = writeln!(
             report,
@@ -254,23 +257,16 @@ fn main() {
         if c.name == "backlash" {
             continue;
         }
-        let mut chosen = None;
-        for max_step in [1e-4, 5e-5, 2.5e-5] {
-            let o = SolverOptions {
-                method: Method::Exponential,
-                max_step,
-                ..SolverOptions::default()
-            };
-            let r = run_with(&c, &o, 5);
-            let err = rel_error(&r.q, &reference);
-            chosen = Some((max_step, r, err));
-            if peer_err.is_none_or(|pe| err <= pe.max(ROUNDING_LEVEL)) {
-                break;
-            }
-        }
-        let (max_step, r, err) = chosen.unwrap();
-        let ours = c.t_end / r.wall;
-        let ratio = peer_speed.map_or("-".into(), |s| format!("{:.0}x", ours / s));
+        let (max_step, r, err) =
+            as_accurate_as_the_peer([1e-4, 5e-5, 2.5e-5], peer_err, &reference, |max_step| {
+                let o = SolverOptions {
+                    method: Method::Exponential,
+                    max_step,
+                    ..SolverOptions::default()
+                };
+                run_with(&c, &o, 5)
+            });
+        let (ours, ratio) = speed_and_ratio(&c, &r, peer_speed);
         println!("  {} with the exponential method: ours {ours:.2} (max step {max_step:e}, error {err:.1e}), ratio {ratio}", c.label);
         let _ = writeln!(
             report,

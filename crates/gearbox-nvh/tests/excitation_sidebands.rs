@@ -1,13 +1,14 @@
 //! Frequency-domain superposition of tooth-indexed excitation against analytic spectra and the
 //! benchmark's independently checked panel amplitude (docs/model.md section 1).
 
+mod common;
+
+use common::{fourier_excitation, tooth_errors_4x6};
 use gearbox_nvh::analysis::harmonic::{direct, mesh_order_load};
 use gearbox_nvh::analysis::sidebands::{
-    hunting_cycle, line_index, spectrum, ForceModel, SpectrumOptions,
+    hunting_cycle, line_index, spectrum, ForceModel, Line, SpectrumOptions,
 };
-use gearbox_nvh::excitation::{
-    Excitation, FourierMesh, FourierSeries, MeshExcitation, ToothIndexed,
-};
+use gearbox_nvh::excitation::{Excitation, FourierSeries, MeshExcitation, ToothIndexed};
 use gearbox_nvh::model::format::Harmonic;
 use gearbox_nvh::model::{Model, ModelFile, Structure};
 use std::f64::consts::TAU;
@@ -26,6 +27,15 @@ fn benchmark(te1: f64) -> (ModelFile, Structure) {
     (spec, s)
 }
 
+/// The benchmark (mesh TE 0) with a 4/6-tooth mesh, and its structure.
+fn benchmark_4x6() -> (ModelFile, Structure) {
+    let (mut spec, _) = benchmark(0.0);
+    spec.meshes[0].pinion.teeth = 4;
+    spec.meshes[0].gear.teeth = 6;
+    let s = Structure::assemble(&spec);
+    (spec, s)
+}
+
 fn options(force: ForceModel) -> SpectrumOptions {
     SpectrumOptions {
         rpm: 3000.0,
@@ -36,26 +46,51 @@ fn options(force: ForceModel) -> SpectrumOptions {
 }
 
 fn with_tooth(spec: &ModelFile, tooth: ToothIndexed, kappa1: f64, te1: f64) -> Excitation {
-    let mut ex = Excitation::from_mesh(&spec.meshes[0]);
-    ex.source = MeshExcitation::Fourier(FourierMesh {
-        te: FourierSeries::new(
-            0.0,
-            &[Harmonic {
-                amp: te1,
-                phase: 0.0,
-            }],
-        ),
-        k_mean: KG,
-        kappa: FourierSeries::new(
-            0.0,
-            &[Harmonic {
-                amp: kappa1,
-                phase: 0.3,
-            }],
-        ),
-    });
-    ex.tooth = tooth;
-    ex
+    fourier_excitation(&spec.meshes[0], KG, te1, kappa1, tooth)
+}
+
+/// Orders `(h, kp, kg)`: the mesh line, its first pinion and gear sidebands, 2 x GMF and its
+/// first pinion sideband.
+const GMF_AND_FIRST_SIDEBANDS: [(i64, i64, i64); 7] = [
+    (1, 0, 0),
+    (1, -1, 0),
+    (1, 1, 0),
+    (1, 0, 1),
+    (1, 0, -1),
+    (2, 0, 0),
+    (2, 1, 0),
+];
+
+/// The line indices of the orders `(h, kp, kg)` of a `zp`/`zg`-tooth pair.
+fn line_indices(zp: u32, zg: u32, orders: &[(i64, i64, i64)]) -> Vec<u64> {
+    orders
+        .iter()
+        .map(|&(h, kp, kg)| line_index(zp, zg, h, kp, kg))
+        .collect()
+}
+
+/// The largest mesh-force line.
+fn largest_mesh_force(lines: &[Line]) -> f64 {
+    lines
+        .iter()
+        .map(|l| l.mesh_force.norm())
+        .fold(0.0, f64::max)
+}
+
+/// Every mesh-force line against the DFT line of the settled time series `steady` (one
+/// hunting cycle).
+fn assert_lines_match_the_dft(lines: &[Line], steady: &[f64]) {
+    let scale = largest_mesh_force(lines);
+    for l in lines {
+        let want = dft_line(steady, l.index as usize);
+        assert!(
+            (l.mesh_force - want).norm() < 2e-4 * want.norm() + 1e-6 * scale,
+            "line {} ({} Hz): {} vs {want}",
+            l.index,
+            l.freq_hz,
+            l.mesh_force
+        );
+    }
 }
 
 #[test]
@@ -290,25 +325,13 @@ fn harmonic_balance_at_low_speed_is_the_quasi_static_mesh_force() {
             gearbox_nvh::excitation::quasi_static::mesh_force(&s, 0, &ex, f0, &a).force
         })
         .collect();
-    let idx: Vec<u64> = [
-        (0, 1, 0),
-        (1, 0, 0),
-        (1, -1, 0),
-        (1, 1, 0),
-        (1, 0, 1),
-        (1, 0, -1),
-        (2, 0, 0),
-        (2, 1, 0),
-        (1, 2, 0),
-    ]
-    .iter()
-    .map(|&(h, kp, kg)| line_index(23, 67, h, kp, kg))
-    .collect();
+    let idx = line_indices(
+        23,
+        67,
+        &[&[(0, 1, 0)][..], &GMF_AND_FIRST_SIDEBANDS, &[(1, 2, 0)]].concat(),
+    );
     let lines = spectrum(&s, 0, &ex, &opt, &idx);
-    let scale = lines
-        .iter()
-        .map(|l| l.mesh_force.norm())
-        .fold(0.0, f64::max);
+    let scale = largest_mesh_force(&lines);
     for l in &lines {
         let want = dft_line(&force, l.index as usize);
         assert!(
@@ -378,10 +401,7 @@ fn harmonic_balance_matches_a_time_integration_of_the_periodic_model() {
     // 3000 rpm) so an independent RK4 run reaches the periodic steady state quickly: stiffness
     // variation, mesh TE, both runouts and a static load; the mesh-force lines of the settled
     // run (DFT over one hunting cycle) against the harmonic balance.
-    let (mut spec, _) = benchmark(0.0);
-    spec.meshes[0].pinion.teeth = 4;
-    spec.meshes[0].gear.teeth = 6;
-    let s = Structure::assemble(&spec);
+    let (spec, s) = benchmark_4x6();
     let ex = with_tooth(
         &spec,
         ToothIndexed::new(&[], &[], (5e-6, 0.7), (3e-6, -1.2)).unwrap(),
@@ -395,20 +415,11 @@ fn harmonic_balance_matches_a_time_integration_of_the_periodic_model() {
     let settle = 5 * cycle; // 0.3 s: the slowest mode (416 Hz, zeta 0.02) decays by 1e-7
     let fm = integrate_mesh_force(&s, &ex, f0, rpm, dt, settle + cycle);
     let steady = &fm[settle..];
-    let idx: Vec<u64> = [
-        (1, 0, 0),
-        (1, -1, 0),
-        (1, 1, 0),
-        (1, 0, 1),
-        (1, 0, -1),
-        (2, 0, 0),
-        (2, 1, 0),
-        (0, 1, 0),
-        (0, 0, 1),
-    ]
-    .iter()
-    .map(|&(h, kp, kg)| line_index(4, 6, h, kp, kg))
-    .collect();
+    let idx = line_indices(
+        4,
+        6,
+        &[&GMF_AND_FIRST_SIDEBANDS[..], &[(0, 1, 0), (0, 0, 1)]].concat(),
+    );
     let opt = SpectrumOptions {
         rpm,
         load: f0,
@@ -416,20 +427,7 @@ fn harmonic_balance_matches_a_time_integration_of_the_periodic_model() {
         force: ForceModel::Parametric,
     };
     let lines = spectrum(&s, 0, &ex, &opt, &idx);
-    let scale = lines
-        .iter()
-        .map(|l| l.mesh_force.norm())
-        .fold(0.0, f64::max);
-    for l in &lines {
-        let want = dft_line(steady, l.index as usize);
-        assert!(
-            (l.mesh_force - want).norm() < 2e-4 * want.norm() + 1e-6 * scale,
-            "line {} ({} Hz): {} vs {want}",
-            l.index,
-            l.freq_hz,
-            l.mesh_force
-        );
-    }
+    assert_lines_match_the_dft(&lines, steady);
     // Sidebands are really there (runout modulated by the stiffness variation).
     let mesh_line = lines[0].mesh_force.norm();
     assert!(lines[1..5]
@@ -441,17 +439,8 @@ fn harmonic_balance_matches_a_time_integration_of_the_periodic_model() {
 fn mean_stiffness_superposition_matches_a_time_integration_with_tooth_errors() {
     // Constant stiffness, per-tooth errors of both gears, runout and mesh TE on the 4/6-tooth
     // benchmark: every line of the settled RK4 mesh force is the superposition's.
-    let (mut spec, _) = benchmark(0.0);
-    spec.meshes[0].pinion.teeth = 4;
-    spec.meshes[0].gear.teeth = 6;
-    let s = Structure::assemble(&spec);
-    let tooth = ToothIndexed::new(
-        &[1e-6, -0.5e-6, 0.2e-6, 0.0],
-        &[0.3e-6, 0.0, -0.8e-6, 0.4e-6, 0.1e-6, 0.6e-6],
-        (2e-6, 0.3),
-        (1e-6, 2.0),
-    )
-    .unwrap();
+    let (spec, s) = benchmark_4x6();
+    let tooth = tooth_errors_4x6();
     let ex = with_tooth(&spec, tooth, 0.0, 1e-6);
     let rpm = 3000.0;
     let per_mesh = 512;
@@ -467,20 +456,7 @@ fn mean_stiffness_superposition_matches_a_time_integration_with_tooth_errors() {
         force: ForceModel::MeanStiffness,
     };
     let lines = spectrum(&s, 0, &ex, &opt, &idx);
-    let scale = lines
-        .iter()
-        .map(|l| l.mesh_force.norm())
-        .fold(0.0, f64::max);
-    for l in &lines {
-        let want = dft_line(steady, l.index as usize);
-        assert!(
-            (l.mesh_force - want).norm() < 2e-4 * want.norm() + 1e-6 * scale,
-            "line {} ({} Hz): {} vs {want}",
-            l.index,
-            l.freq_hz,
-            l.mesh_force
-        );
-    }
+    assert_lines_match_the_dft(&lines, steady);
 }
 
 #[test]

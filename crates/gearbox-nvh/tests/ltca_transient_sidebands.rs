@@ -11,12 +11,9 @@
 
 mod common;
 
-use common::{benchmark_with, output_index};
+use common::{benchmark_with, fourier_excitation, mean_stiffness, output_index, tooth_errors_4x6};
 use gearbox_nvh::analysis::sidebands::{line_index, spectrum, ForceModel, Line, SpectrumOptions};
-use gearbox_nvh::excitation::{
-    Excitation, FourierMesh, FourierSeries, MeshExcitation, ToothIndexed,
-};
-use gearbox_nvh::model::format::Harmonic;
+use gearbox_nvh::excitation::{Excitation, ToothIndexed};
 use gearbox_nvh::model::Model;
 use gearbox_nvh::transient::{Simulator, SolverOptions};
 use num_complex::Complex64;
@@ -41,26 +38,7 @@ fn model(f0: f64) -> Model {
 
 /// Mesh TE `te1 cos(phi)`, stiffness `k (1 + kappa1 cos(phi + 0.3))`, and tooth data.
 fn excitation(m: &Model, tooth: ToothIndexed, te1: f64, kappa1: f64) -> Excitation {
-    let mut ex = Excitation::from_mesh(&m.spec().meshes[0]);
-    ex.source = MeshExcitation::Fourier(FourierMesh {
-        te: FourierSeries::new(
-            0.0,
-            &[Harmonic {
-                amp: te1,
-                phase: 0.0,
-            }],
-        ),
-        k_mean: KG,
-        kappa: FourierSeries::new(
-            0.0,
-            &[Harmonic {
-                amp: kappa1,
-                phase: 0.3,
-            }],
-        ),
-    });
-    ex.tooth = tooth;
-    ex
+    fourier_excitation(&m.spec().meshes[0], KG, te1, kappa1, tooth)
 }
 
 /// Single-sided lines `j = 1..=max_line` (multiples of `f_m / 12`) of outputs `idx` over one
@@ -144,6 +122,26 @@ fn assert_sidebands(
     }
 }
 
+/// The transient lines of the panel displacement and of the mesh force (up to `MAX_LINE`).
+fn panel_and_mesh_force_lines(m: &Model, ex: &Excitation) -> Vec<Vec<Complex64>> {
+    let idx = [
+        output_index(m, "hsg_panel_u"),
+        output_index(m, "gr_mesh_force"),
+    ];
+    transient_lines(m, ex, &idx, MAX_LINE, 64)
+}
+
+/// Compare the transient lines `td` of the panel (coordinate `ip`) and of the mesh force with
+/// the superposition `fd`; print the worst relative errors.
+fn compare_panel_and_mesh_force(td: &[Vec<Complex64>], fd: &[Line], ip: usize) {
+    let freq: Vec<f64> = fd.iter().map(|l| l.freq_hz).collect();
+    let fd_u: Vec<Complex64> = fd.iter().map(|l| l.response[ip]).collect();
+    let fd_f: Vec<Complex64> = fd.iter().map(|l| l.mesh_force).collect();
+    let wu = compare("panel u", &td[0], &fd_u, &freq, TOL);
+    let wf = compare("mesh force", &td[1], &fd_f, &freq, TOL);
+    println!("worst relative error: panel {wu:.2e}, mesh force {wf:.2e}");
+}
+
 /// Lines up to 3 x GMF.
 const MAX_LINE: usize = 3 * CYCLE as usize;
 
@@ -161,19 +159,9 @@ const FLOOR: f64 = 1e-8;
 #[test]
 fn tooth_errors_and_runout_with_constant_stiffness_match_the_superposition() {
     let m = model(0.0);
-    let tooth = ToothIndexed::new(
-        &[1e-6, -0.5e-6, 0.2e-6, 0.0],
-        &[0.3e-6, 0.0, -0.8e-6, 0.4e-6, 0.1e-6, 0.6e-6],
-        (2e-6, 0.3),
-        (1e-6, 2.0),
-    )
-    .unwrap();
+    let tooth = tooth_errors_4x6();
     let ex = excitation(&m, tooth, 0.3e-6, 0.0);
-    let idx = [
-        output_index(&m, "hsg_panel_u"),
-        output_index(&m, "gr_mesh_force"),
-    ];
-    let td = transient_lines(&m, &ex, &idx, MAX_LINE, 64);
+    let td = panel_and_mesh_force_lines(&m, &ex);
     let s = m.structure();
     let ip = s.index_of("hsg_panel").unwrap();
     let opt = SpectrumOptions {
@@ -184,8 +172,7 @@ fn tooth_errors_and_runout_with_constant_stiffness_match_the_superposition() {
     };
     let lines: Vec<u64> = (1..=MAX_LINE as u64).collect();
     let fd = spectrum(&s, 0, &ex, &opt, &lines);
-    let freq: Vec<f64> = fd.iter().map(|l| l.freq_hz).collect();
-    assert!((freq[CYCLE as usize - 1] - 400.0).abs() < 1e-9);
+    assert!((fd[CYCLE as usize - 1].freq_hz - 400.0).abs() < 1e-9);
     assert_sidebands(
         "panel",
         &fd,
@@ -193,11 +180,7 @@ fn tooth_errors_and_runout_with_constant_stiffness_match_the_superposition() {
         |l| l.response[ip].norm(),
         1e-4,
     );
-    let fd_u: Vec<Complex64> = fd.iter().map(|l| l.response[ip]).collect();
-    let fd_f: Vec<Complex64> = fd.iter().map(|l| l.mesh_force).collect();
-    let wu = compare("panel u", &td[0], &fd_u, &freq, TOL);
-    let wf = compare("mesh force", &td[1], &fd_f, &freq, TOL);
-    println!("worst relative error: panel {wu:.2e}, mesh force {wf:.2e}");
+    compare_panel_and_mesh_force(&td, &fd, ip);
 }
 
 #[test]
@@ -215,11 +198,7 @@ fn runout_through_periodic_stiffness_matches_the_harmonic_balance() {
     )
     .unwrap();
     let ex = excitation(&m, tooth, 1e-6, 0.2);
-    let idx = [
-        output_index(&m, "hsg_panel_u"),
-        output_index(&m, "gr_mesh_force"),
-    ];
-    let td = transient_lines(&m, &ex, &idx, MAX_LINE, 64);
+    let td = panel_and_mesh_force_lines(&m, &ex);
     let s = m.structure();
     let ip = s.index_of("hsg_panel").unwrap();
     let opt = SpectrumOptions {
@@ -230,7 +209,6 @@ fn runout_through_periodic_stiffness_matches_the_harmonic_balance() {
     };
     let lines: Vec<u64> = (1..=MAX_LINE as u64).collect();
     let fd = spectrum(&s, 0, &ex, &opt, &lines);
-    let freq: Vec<f64> = fd.iter().map(|l| l.freq_hz).collect();
     assert_sidebands(
         "mesh force",
         &fd,
@@ -238,22 +216,9 @@ fn runout_through_periodic_stiffness_matches_the_harmonic_balance() {
         |l| l.mesh_force.norm(),
         1e-4,
     );
-    let fd_u: Vec<Complex64> = fd.iter().map(|l| l.response[ip]).collect();
-    let fd_f: Vec<Complex64> = fd.iter().map(|l| l.mesh_force).collect();
-    let wu = compare("panel u", &td[0], &fd_u, &freq, TOL);
-    let wf = compare("mesh force", &td[1], &fd_f, &freq, TOL);
-    println!("worst relative error: panel {wu:.2e}, mesh force {wf:.2e}");
+    compare_panel_and_mesh_force(&td, &fd, ip);
     // The constant-stiffness superposition misses the modulation sidebands: it must differ.
-    let mean = spectrum(
-        &s,
-        0,
-        &ex,
-        &SpectrumOptions {
-            force: ForceModel::MeanStiffness,
-            ..opt
-        },
-        &lines,
-    );
+    let mean = spectrum(&s, 0, &ex, &mean_stiffness(opt), &lines);
     let j = line_index(ZP, ZG, 1, -1, 0) as usize - 1;
     assert!(
         (mean[j].mesh_force - td[1][j]).norm() > 10.0 * TOL * td[1][j].norm(),

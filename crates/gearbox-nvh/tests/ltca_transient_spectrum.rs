@@ -16,7 +16,7 @@
 
 mod common;
 
-use common::{benchmark_with, output_index};
+use common::{benchmark_with, mean_stiffness, output_index};
 use gearbox_nvh::analysis::acoustics::receiver_pressure;
 use gearbox_nvh::analysis::harmonic::{direct, mesh_order_load};
 use gearbox_nvh::analysis::sidebands::{line_index, spectrum, ForceModel, SpectrumOptions};
@@ -217,16 +217,7 @@ fn descriptor_table_harmonics_match_the_parametric_harmonic_balance() {
             .map(|h| line_index(23, 67, h, 0, 0))
             .collect();
         let hb = spectrum(&s, 0, &ex, &opt, &lines);
-        let mean = spectrum(
-            &s,
-            0,
-            &ex,
-            &SpectrumOptions {
-                force: ForceModel::MeanStiffness,
-                ..opt
-            },
-            &lines,
-        );
+        let mean = spectrum(&s, 0, &ex, &mean_stiffness(opt), &lines);
         let mut parametric_matters = false;
         for h in 1..=harmonics {
             let l = &hb[h - 1];

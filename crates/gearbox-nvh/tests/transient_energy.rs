@@ -23,6 +23,17 @@ fn residual_and_peak(model: &Model, t_end: f64) -> (f64, f64) {
     (worst, peak)
 }
 
+/// Over 0.05 s the residual stays below `rel` of the peak energy; returns the peak.
+fn assert_balances(model: &Model, rel: f64) -> f64 {
+    let (worst, peak) = residual_and_peak(model, 0.05);
+    println!("worst {worst:e} peak {peak:e}");
+    assert!(
+        worst < rel * peak,
+        "residual {worst:e} J, peak energy {peak:e} J"
+    );
+    peak
+}
+
 fn parametric(v: &mut serde_json::Value) {
     let m = &mut v["meshes"][0];
     m["stiffness_variation"]["harmonics"] =
@@ -39,24 +50,14 @@ fn undamped_parametric_case_conserves_energy() {
         v["rayleigh"] = serde_json::json!({ "alpha": 0.0, "beta": 0.0 });
         v["meshes"][0]["damping"] = 0.0.into();
     });
-    let (worst, peak) = residual_and_peak(&model, 0.05);
-    println!("worst {worst:e} peak {peak:e}");
+    let peak = assert_balances(&model, 1e-6);
     assert!(peak > 0.0);
-    assert!(
-        worst < 1e-6 * peak,
-        "residual {worst:e} J, peak energy {peak:e} J"
-    );
 }
 
 #[test]
 fn damped_parametric_case_balances() {
     let model = benchmark_with(parametric);
-    let (worst, peak) = residual_and_peak(&model, 0.05);
-    println!("worst {worst:e} peak {peak:e}");
-    assert!(
-        worst < 1e-6 * peak,
-        "residual {worst:e} J, peak energy {peak:e} J"
-    );
+    assert_balances(&model, 1e-6);
 }
 
 #[test]
@@ -70,12 +71,7 @@ fn impacting_case_balances() {
     let mut sim = Simulator::new(&model, &SolverOptions::default()).unwrap();
     sim.advance_to(0.05).unwrap();
     assert!(sim.stats().events > 20, "impacts happen: {:?}", sim.stats());
-    let (worst, peak) = residual_and_peak(&model, 0.05);
-    println!("worst {worst:e} peak {peak:e}");
-    assert!(
-        worst < 1e-5 * peak,
-        "residual {worst:e} J, peak energy {peak:e} J"
-    );
+    assert_balances(&model, 1e-5);
 }
 
 #[test]

@@ -66,18 +66,23 @@ fn run_to_first_event(v0: f64, t_probe: f64) -> (Simulator, f64) {
     (sim, t_ev)
 }
 
-#[test]
-fn drive_flank_contact_time_is_analytic() {
-    let v0 = 0.1;
-    let exact = (B * W / (2.0 * v0)).atan() / W;
-    assert!((exact - analytic_contact(v0, 0.0)).abs() < 1e-15);
-    let (sim, t_ev) = run_to_first_event(v0, exact + 2e-5);
+/// The event time `t_ev` is the analytic `exact` to 1e-11 s.
+fn assert_event_time(t_ev: f64, exact: f64) {
     println!("event error {:e}", t_ev - exact);
     assert!(
         (t_ev - exact).abs() < 1e-11,
         "event at {t_ev}, analytic {exact}, error {:e}",
         t_ev - exact
     );
+}
+
+#[test]
+fn drive_flank_contact_time_is_analytic() {
+    let v0 = 0.1;
+    let exact = (B * W / (2.0 * v0)).atan() / W;
+    assert!((exact - analytic_contact(v0, 0.0)).abs() < 1e-15);
+    let (sim, t_ev) = run_to_first_event(v0, exact + 2e-5);
+    assert_event_time(t_ev, exact);
     let model = gap_model();
     assert_eq!(sim.outputs()[output_index(&model, "gr_contact")], 1.0);
     assert_eq!(
@@ -92,12 +97,7 @@ fn back_flank_contact_time_is_analytic() {
     let v0 = -0.3;
     let exact = analytic_contact(v0, -B);
     let (sim, t_ev) = run_to_first_event(v0, exact + 2e-5);
-    println!("event error {:e}", t_ev - exact);
-    assert!(
-        (t_ev - exact).abs() < 1e-11,
-        "event at {t_ev}, analytic {exact}, error {:e}",
-        t_ev - exact
-    );
+    assert_event_time(t_ev, exact);
     assert_eq!(
         sim.outputs()[output_index(&gap_model(), "gr_contact")],
         -1.0

@@ -33,6 +33,20 @@ fn worst_and_peak<R: AsRef<[f64]>>(run: &[R], reference: &[R], c: usize) -> (f64
     (worst, peak)
 }
 
+/// Column `c` of `run` is within `rel` of the peak of `reference` everywhere (and the peak is
+/// not zero).
+fn assert_within<R: AsRef<[f64]>>(what: &str, run: &[R], reference: &[R], c: usize, rel: f64) {
+    let (worst, peak) = worst_and_peak(run, reference, c);
+    println!(
+        "{what}: worst difference {:e} of the peak {peak:e}",
+        worst / peak
+    );
+    assert!(
+        peak > 0.0 && worst < rel * peak,
+        "{what}: {worst:e} vs {peak:e}"
+    );
+}
+
 fn reference() -> SolverOptions {
     SolverOptions {
         rtol: 1e-11,
@@ -174,15 +188,7 @@ fn damped_energy_and_acoustic_outputs_agree_with_the_explicit_method() {
     };
     let (e, r) = (run(&exponential(5e-5)), run(&reference()));
     for (c, n) in names.iter().enumerate() {
-        let (worst, peak) = worst_and_peak(&e, &r, c);
-        println!(
-            "{n}: worst difference {:e} of the peak {peak:e}",
-            worst / peak
-        );
-        assert!(
-            peak > 0.0 && worst < 1e-5 * peak,
-            "{n}: {worst:e} vs {peak:e}"
-        );
+        assert_within(n, &e, &r, c, 1e-5);
     }
 }
 
@@ -302,14 +308,6 @@ fn two_meshes_agree_with_the_explicit_method() {
     };
     let (e, r) = (run(&exponential(5e-5)), run(&reference()));
     for c in 0..4 {
-        let (worst, peak) = worst_and_peak(&e, &r, c);
-        println!(
-            "coordinate {c}: worst {:e} of the peak {peak:e}",
-            worst / peak
-        );
-        assert!(
-            peak > 0.0 && worst < 1e-9 * peak,
-            "coordinate {c}: {worst:e}"
-        );
+        assert_within(&format!("coordinate {c}"), &e, &r, c, 1e-9);
     }
 }

@@ -27,16 +27,22 @@ fn transient_panel(model: &Model) -> f64 {
     harmonic_amplitude(&mut sim, output_index(model, "hsg_panel_u"), omega, 20, 32).unwrap()
 }
 
-#[test]
-fn force_excitation_matches_frequency_domain_and_benchmark() {
-    let model = Model::benchmark();
-    let fd = frequency_domain_panel(&model);
-    let td = transient_panel(&model);
+/// The frequency-domain and transient panel amplitudes of `model` agree to 5e-4; returns both.
+fn panel_amplitudes_agree(model: &Model) -> (f64, f64) {
+    let fd = frequency_domain_panel(model);
+    let td = transient_panel(model);
     println!("fd {fd:e} td {td:e} rel {:e}", (td - fd) / fd);
     assert!(
         ((td - fd) / fd).abs() < 5e-4,
         "transient {td:e} vs frequency domain {fd:e}"
     );
+    (fd, td)
+}
+
+#[test]
+fn force_excitation_matches_frequency_domain_and_benchmark() {
+    let model = Model::benchmark();
+    let (_, td) = panel_amplitudes_agree(&model);
     assert!(
         ((td - 1.3914e-7) / 1.3914e-7).abs() < 5e-4,
         "transient {td:e} vs 1.3914e-7"
@@ -51,13 +57,7 @@ fn te_excitation_includes_mesh_damping_term() {
         m["excitation"]["force_amp"] = 0.0.into();
         m["transmission_error"]["harmonics"][0]["amp"] = (100.0 / kg).into();
     });
-    let fd = frequency_domain_panel(&model);
-    let td = transient_panel(&model);
-    println!("fd {fd:e} td {td:e} rel {:e}", (td - fd) / fd);
-    assert!(
-        ((td - fd) / fd).abs() < 5e-4,
-        "transient {td:e} vs frequency domain {fd:e}"
-    );
+    let (fd, td) = panel_amplitudes_agree(&model);
     // The c_m e' term changes the amplitude by about 0.02 % relative to the force case:
     // a check that the comparison resolves it.
     let without_damping_term = frequency_domain_panel(&Model::benchmark());

@@ -1,6 +1,11 @@
-//! Helpers shared by the transient tests.
+//! Helpers shared by the transient and spectrum tests.
 #![allow(dead_code)]
 
+use gearbox_nvh::analysis::sidebands::{ForceModel, SpectrumOptions};
+use gearbox_nvh::excitation::{
+    Excitation, FourierMesh, FourierSeries, MeshExcitation, ToothIndexed,
+};
+use gearbox_nvh::model::format::{Harmonic, Mesh};
 use gearbox_nvh::model::Model;
 use gearbox_nvh::transient::{SimError, Simulator};
 use std::f64::consts::PI;
@@ -41,4 +46,54 @@ pub fn harmonic_amplitude(
         b += u * (omega * t).sin();
     }
     Ok(2.0 * (a * a + b * b).sqrt() / n as f64)
+}
+
+/// The excitation of `mesh` with a Fourier source of one harmonic each, TE `te1 cos(phi)` and
+/// stiffness `k_mean (1 + kappa1 cos(phi + 0.3))`, and the tooth-indexed data `tooth`.
+pub fn fourier_excitation(
+    mesh: &Mesh,
+    k_mean: f64,
+    te1: f64,
+    kappa1: f64,
+    tooth: ToothIndexed,
+) -> Excitation {
+    let mut ex = Excitation::from_mesh(mesh);
+    ex.source = MeshExcitation::Fourier(FourierMesh {
+        te: FourierSeries::new(
+            0.0,
+            &[Harmonic {
+                amp: te1,
+                phase: 0.0,
+            }],
+        ),
+        k_mean,
+        kappa: FourierSeries::new(
+            0.0,
+            &[Harmonic {
+                amp: kappa1,
+                phase: 0.3,
+            }],
+        ),
+    });
+    ex.tooth = tooth;
+    ex
+}
+
+/// The same spectrum options with the constant-stiffness superposition as the force model.
+pub fn mean_stiffness(opt: SpectrumOptions) -> SpectrumOptions {
+    SpectrumOptions {
+        force: ForceModel::MeanStiffness,
+        ..opt
+    }
+}
+
+/// Per-tooth errors of both gears of a 4/6-tooth pair and both runouts (amplitude, phase).
+pub fn tooth_errors_4x6() -> ToothIndexed {
+    ToothIndexed::new(
+        &[1e-6, -0.5e-6, 0.2e-6, 0.0],
+        &[0.3e-6, 0.0, -0.8e-6, 0.4e-6, 0.1e-6, 0.6e-6],
+        (2e-6, 0.3),
+        (1e-6, 2.0),
+    )
+    .unwrap()
 }
