@@ -38,6 +38,13 @@ fn load(v: &Value) -> Result<Descriptor, ExcitationError> {
 }
 
 /// The single problem reported, as (place, reason).
+/// The refusal is at `at` and its reason contains `words`.
+fn assert_refused(r: Result<Descriptor, ExcitationError>, at: &str, words: &str) {
+    let (path, why) = refusal(r);
+    assert_eq!(path, at);
+    assert!(why.contains(words), "{why}");
+}
+
 fn refusal(r: Result<Descriptor, ExcitationError>) -> (String, String) {
     match r {
         Err(ExcitationError::Invalid { errors, .. }) => {
@@ -131,18 +138,18 @@ fn loaded_te_is_converted_to_the_models_unloaded_te() {
 fn non_monotonic_angles_are_refused_with_the_field() {
     let mut v = base();
     v["levels"][0]["angle"][5] = json!(110.0);
-    let (at, why) = refusal(load(&v));
-    assert_eq!(at, "levels[0].angle[5]");
-    assert!(why.contains("strictly increasing"), "{why}");
+    assert_refused(load(&v), "levels[0].angle[5]", "strictly increasing");
 }
 
 #[test]
 fn non_monotonic_angles_are_refused_with_the_csv_line() {
     let mut rows = good_rows(0.0);
     rows[3].1 = 80.0; // line 11: 80 after 90
-    let (at, why) = refusal(csv(&csv_rows(&rows)));
-    assert_eq!(at, "line 11, column angle");
-    assert!(why.contains("does not increase"), "{why}");
+    assert_refused(
+        csv(&csv_rows(&rows)),
+        "line 11, column angle",
+        "does not increase",
+    );
 }
 
 #[test]
@@ -155,18 +162,14 @@ fn an_incomplete_period_is_refused() {
         }
     }
     v["levels"].as_array_mut().unwrap().truncate(1);
-    let (at, why) = refusal(load(&v));
-    assert_eq!(at, "levels[0].angle[8]");
-    assert!(why.contains("incomplete period"), "{why}");
+    assert_refused(load(&v), "levels[0].angle[8]", "incomplete period");
 }
 
 #[test]
 fn more_than_one_period_is_refused() {
     let mut v = base();
     v["levels"][1]["angle"][11] = json!(400.0);
-    let (at, why) = refusal(load(&v));
-    assert_eq!(at, "levels[1].angle[11]");
-    assert!(why.contains("more than one mesh cycle"), "{why}");
+    assert_refused(load(&v), "levels[1].angle[11]", "more than one mesh cycle");
 }
 
 #[test]
@@ -184,17 +187,17 @@ fn unknown_units_are_refused_with_the_field() {
 #[test]
 fn unknown_units_in_a_csv_header_name_the_header_line() {
     let text = csv_rows(&good_rows(0.0)).replace("stiffness[N/um]", "stiffness[lbf/in]");
-    let (at, why) = refusal(csv(&text));
-    assert_eq!(at, "line 7 (header, units.stiffness)");
-    assert!(why.contains("unknown unit `lbf/in`"), "{why}");
+    assert_refused(
+        csv(&text),
+        "line 7 (header, units.stiffness)",
+        "unknown unit `lbf/in`",
+    );
 }
 
 #[test]
 fn nan_and_infinity_are_refused_with_the_csv_line() {
     let text = csv_rows(&good_rows(0.0)).replace("\n0,135,15,1000", "\n0,135,NaN,1000");
-    let (at, why) = refusal(csv(&text));
-    assert_eq!(at, "line 11, column te");
-    assert!(why.contains("not a finite number"), "{why}");
+    assert_refused(csv(&text), "line 11, column te", "not a finite number");
     let text = csv_rows(&good_rows(0.0)).replace("\n0,135,15,1000", "\n0,135,15,inf");
     assert_eq!(refusal(csv(&text)).0, "line 11, column stiffness");
 }
@@ -213,15 +216,11 @@ fn non_finite_values_built_in_code_are_refused_with_the_field() {
 fn unsorted_load_levels_are_refused() {
     let mut v = base();
     v["levels"][1]["load"] = json!(0.5);
-    let (at, why) = refusal(load(&v));
-    assert_eq!(at, "levels[1].load");
-    assert!(why.contains("not sorted"), "{why}");
+    assert_refused(load(&v), "levels[1].load", "not sorted");
     // CSV: the level starting at line 16 (load 500 after 1000).
     let mut rows = good_rows(1000.0);
     rows.extend(good_rows(500.0));
-    let (at, why) = refusal(csv(&csv_rows(&rows)));
-    assert_eq!(at, "line 16, column load");
-    assert!(why.contains("not sorted"), "{why}");
+    assert_refused(csv(&csv_rows(&rows)), "line 16, column load", "not sorted");
 }
 
 /// A closed table (0..360 deg inclusive) whose last TE differs from the first by `mismatch`
@@ -269,9 +268,7 @@ fn large_end_point_mismatch_is_refused() {
 fn tooth_error_counts_must_match_the_tooth_counts() {
     let mut v = base();
     v["tooth"] = json!({"pinion_errors": vec![0.5; 22], "pinion_runout": {"amplitude": 10.0, "phase": 90.0}, "phase_unit": "deg"});
-    let (at, why) = refusal(load(&v));
-    assert_eq!(at, "tooth.pinion_errors");
-    assert!(why.contains("22 values for 23 teeth"), "{why}");
+    assert_refused(load(&v), "tooth.pinion_errors", "22 values for 23 teeth");
     v["tooth"]["pinion_errors"] = json!(vec![0.5; 23]);
     let d = load(&v).unwrap();
     assert!(
@@ -291,9 +288,7 @@ fn a_contact_ratio_below_one_is_refused() {
 fn unknown_fields_and_json_syntax_errors_are_refused() {
     let mut v = base();
     v["units"]["torque"] = json!("N m");
-    let (at, why) = refusal(load(&v));
-    assert_eq!(at, "units.torque");
-    assert!(why.contains("unknown field `torque`"), "{why}");
+    assert_refused(load(&v), "units.torque", "unknown field `torque`");
     let (at, _) = refusal(Descriptor::from_json("{\n\"format\": ,\n}", "x"));
     assert_eq!(at, "line 2");
 }
@@ -321,9 +316,7 @@ fn malformed_csv_rows_and_headers_name_the_line() {
         ("line 10, column te", "`one` is not a number")
     );
     let text = csv_rows(&good_rows(0.0)).replace("te[um]", "tee[um]");
-    let (at, why) = refusal(csv(&text));
-    assert_eq!(at, "line 7");
-    assert!(why.contains("unknown column `tee`"), "{why}");
+    assert_refused(csv(&text), "line 7", "unknown column `tee`");
     let text = csv_rows(&good_rows(0.0)).replace("# pinion_teeth = 23", "# pinion_teeth = many");
     let (at, why) = refusal(csv(&text));
     assert_eq!(at, "line 4 (`# pinion_teeth`)", "{why}");
