@@ -73,12 +73,38 @@ pub struct InputSpec {
     pub start: f64,
 }
 
-/// A solver failure: where it stopped and why.
+/// A solver failure: where it stopped, what kind of failure with its data, and the reason in
+/// words (naming the input or option).
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimError {
     /// Last time the state is valid at (the solver stopped there).
     pub time: f64,
+    pub kind: SimErrorKind,
     pub reason: String,
+}
+
+/// What kind of failure a [`SimError`] is.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SimErrorKind {
+    /// Solver options out of their ranges.
+    Options,
+    /// The chosen method cannot integrate this model (the exponential method needs a linear
+    /// time-invariant one).
+    Method,
+    /// Model data given to the simulator (a mesh index, an initial state, a sweep).
+    Model,
+    /// An input that the model does not have, that is not finite or out of its range.
+    Input,
+    /// A stop time that is not finite or lies behind the current time.
+    StopTime { t_end: f64 },
+    /// The step-size control failed.
+    Step(crate::ode::StepError),
+    /// More steps than the span allows (a runaway step control).
+    TooManySteps { limit: u64 },
+    /// Contact changes without time progress (chattering contact).
+    Chattering { events: u32 },
+    /// A serialized state that is not this simulator's.
+    State,
 }
 
 impl fmt::Display for SimError {
@@ -331,6 +357,7 @@ impl Simulator {
     pub fn new(model: &Model, options: &SolverOptions) -> Result<Simulator, SimError> {
         options.check().map_err(|reason| SimError {
             time: 0.0,
+            kind: SimErrorKind::Options,
             reason: format!("solver options: {reason}"),
         })?;
         let sys = System::new(model, options.rtol, options.atol);
@@ -348,6 +375,7 @@ impl Simulator {
             Method::Exponential => {
                 let (a, b) = sys.linear_form().map_err(|why| SimError {
                     time: 0.0,
+                    kind: SimErrorKind::Method,
                     reason: format!("the exponential method needs a linear model: {why}"),
                 })?;
                 Some(Box::new(Exponential::new(a, b)))
@@ -488,7 +516,7 @@ impl Simulator {
         exc: &crate::excitation::Excitation,
     ) -> Result<(), SimError> {
         let Some(spec_mesh) = self.model.spec().meshes.get(mesh) else {
-            return Err(self.error(format!("the model has no mesh {mesh}")));
+            return Err(self.error(SimErrorKind::Model, format!("the model has no mesh {mesh}")));
         };
         let explicit_damping = spec_mesh.damping.is_some();
         let external =
@@ -517,9 +545,12 @@ impl Simulator {
                 }
                 Err(why) => {
                     self.sys.meshes[mesh] = before;
-                    return Err(self.error(format!(
+                    return Err(self.error(
+                        SimErrorKind::Method,
+                        format!(
                         "the exponential method needs a linear model: with this excitation {why}"
-                    )));
+                    ),
+                    ));
                 }
             }
         }
@@ -571,14 +602,17 @@ impl Simulator {
     pub fn set_initial_state(&mut self, q: &[f64], v: &[f64]) -> Result<(), SimError> {
         let n = self.sys.n();
         if q.len() != n || v.len() != n {
-            return Err(self.error(format!(
-                "initial state needs {n} displacements and {n} velocities, got {} and {}",
-                q.len(),
-                v.len()
-            )));
+            return Err(self.error(
+                SimErrorKind::Model,
+                format!(
+                    "initial state needs {n} displacements and {n} velocities, got {} and {}",
+                    q.len(),
+                    v.len()
+                ),
+            ));
         }
         if q.iter().chain(v).any(|x| !x.is_finite()) {
-            return Err(self.error("initial state is not finite".into()));
+            return Err(self.error(SimErrorKind::Model, "initial state is not finite".into()));
         }
         self.y[..n].copy_from_slice(q);
         self.y[n..2 * n].copy_from_slice(v);
@@ -641,19 +675,25 @@ impl Simulator {
 
     fn check_input(&self, input: Input, value: f64) -> Result<(), SimError> {
         if self.signal(input).is_none() {
-            return Err(self.error(format!("the model has no input {input:?}")));
+            return Err(self.error(
+                SimErrorKind::Input,
+                format!("the model has no input {input:?}"),
+            ));
         }
         if !value.is_finite() {
-            return Err(self.error(format!(
-                "input {} = {value} is not finite",
-                self.input_name(input)
-            )));
+            return Err(self.error(
+                SimErrorKind::Input,
+                format!("input {} = {value} is not finite", self.input_name(input)),
+            ));
         }
         if matches!(input, Input::KmExt(_)) && value <= 0.0 {
-            return Err(self.error(format!(
-                "input {} = {value} must be a positive stiffness",
-                self.input_name(input)
-            )));
+            return Err(self.error(
+                SimErrorKind::Input,
+                format!(
+                    "input {} = {value} must be a positive stiffness",
+                    self.input_name(input)
+                ),
+            ));
         }
         Ok(())
     }
@@ -679,16 +719,23 @@ impl Simulator {
         value: f64,
     ) -> Result<(), SimError> {
         if self.signal(input).is_none() {
-            return Err(self.error(format!("the model has no input {input:?}")));
+            return Err(self.error(
+                SimErrorKind::Input,
+                format!("the model has no input {input:?}"),
+            ));
         }
         let name = self.input_name(input);
         if !(1..=2).contains(&order) {
-            return Err(self.error(format!(
-                "input {name}: derivative order {order} is not supported (1 or 2)"
-            )));
+            return Err(self.error(
+                SimErrorKind::Input,
+                format!("input {name}: derivative order {order} is not supported (1 or 2)"),
+            ));
         }
         if !value.is_finite() {
-            return Err(self.error(format!("input {name}: derivative {value} is not finite")));
+            return Err(self.error(
+                SimErrorKind::Input,
+                format!("input {name}: derivative {value} is not finite"),
+            ));
         }
         self.set_input_derivative(input, order, value);
         Ok(())
@@ -755,9 +802,10 @@ impl Simulator {
         self.last_event = Some((self.t, i));
     }
 
-    fn error(&self, reason: String) -> SimError {
+    fn error(&self, kind: SimErrorKind, reason: String) -> SimError {
         SimError {
             time: self.t,
+            kind,
             reason,
         }
     }
@@ -771,26 +819,29 @@ impl Simulator {
         ] {
             if let Some(s) = self.signal(spec_input) {
                 if !s.is_finite() {
-                    return Err(self.error(format!(
-                        "input {} is not finite",
-                        self.input_name(spec_input)
-                    )));
+                    return Err(self.error(
+                        SimErrorKind::Input,
+                        format!("input {} is not finite", self.input_name(spec_input)),
+                    ));
                 }
             }
         }
         for (j, m) in self.sys.meshes.iter().enumerate() {
             if !m.exc.te_ext.is_finite() {
-                return Err(self.error(format!(
-                    "input {} is not finite",
-                    self.input_name(Input::TeExt(j))
-                )));
+                return Err(self.error(
+                    SimErrorKind::Input,
+                    format!("input {} is not finite", self.input_name(Input::TeExt(j))),
+                ));
             }
             let km = &m.exc.km_ext;
             if !km.is_finite() || (m.exc.streamed_stiffness() && km.value(self.t) <= 0.0) {
-                return Err(self.error(format!(
-                    "input {} must be a finite positive stiffness",
-                    self.input_name(Input::KmExt(j))
-                )));
+                return Err(self.error(
+                    SimErrorKind::Input,
+                    format!(
+                        "input {} must be a finite positive stiffness",
+                        self.input_name(Input::KmExt(j))
+                    ),
+                ));
             }
         }
         Ok(())
@@ -802,10 +853,13 @@ impl Simulator {
         // A stop time behind the current one by rounding (a master's accumulated grid) is a no-op.
         let slack = 1e-12 * self.t.abs().max(1.0);
         if !t_end.is_finite() || t_end < self.t - slack {
-            return Err(self.error(format!(
-                "cannot advance to t = {t_end} s (current time {} s)",
-                self.t
-            )));
+            return Err(self.error(
+                SimErrorKind::StopTime { t_end },
+                format!(
+                    "cannot advance to t = {t_end} s (current time {} s)",
+                    self.t
+                ),
+            ));
         }
         self.check_inputs()?;
         if !self.f0_valid {
@@ -822,7 +876,10 @@ impl Simulator {
         while self.t < t_end {
             steps += 1;
             if steps > max_steps {
-                return Err(self.error(format!("more than {max_steps} steps for {span} s")));
+                return Err(self.error(
+                    SimErrorKind::TooManySteps { limit: max_steps },
+                    format!("more than {max_steps} steps for {span} s"),
+                ));
             }
             self.step_towards(t_end)?;
         }
@@ -920,7 +977,7 @@ impl Simulator {
         let step = self
             .solver
             .step(&self.sys, self.t, &self.y, t_end)
-            .map_err(|e| self.error(e.to_string()))?;
+            .map_err(|e| self.error(SimErrorKind::Step(e), e.to_string()))?;
         match step {
             Step::Rejected => self.stats.rejected += 1,
             Step::Root { t, theta } => {
@@ -959,7 +1016,7 @@ impl Simulator {
         if stalled {
             self.stalled += 1;
             if self.stalled > MAX_STALLED_EVENTS {
-                return Err(self.error(format!("{MAX_STALLED_EVENTS} contact changes without time progress (chattering contact)")));
+                return Err(self.error(SimErrorKind::Chattering { events: MAX_STALLED_EVENTS }, format!("{MAX_STALLED_EVENTS} contact changes without time progress (chattering contact)")));
             }
         } else {
             self.stalled = 0;
@@ -1125,9 +1182,12 @@ impl Simulator {
     /// Restore a state written by `to_bytes` for the same model (solver options included).
     /// On error nothing changes.
     pub fn restore_bytes(&mut self, bytes: &[u8]) -> Result<(), SimError> {
-        let restored = self
-            .read_state(bytes)
-            .map_err(|reason| self.error(format!("cannot restore the state: {reason}")))?;
+        let restored = self.read_state(bytes).map_err(|reason| {
+            self.error(
+                SimErrorKind::State,
+                format!("cannot restore the state: {reason}"),
+            )
+        })?;
         *self = restored;
         Ok(())
     }

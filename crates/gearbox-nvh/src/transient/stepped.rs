@@ -2,7 +2,7 @@
 //! state of the previous speed, settles, then measures. Sweeping up and down exposes coexisting
 //! response branches (the jump phenomenon of gears with backlash).
 
-use super::{Input, SimError, Simulator, SolverOptions};
+use super::{Input, SimError, SimErrorKind, Simulator, SolverOptions};
 use crate::model::Model;
 
 /// The response measured at one speed of a stepped sweep.
@@ -47,6 +47,7 @@ pub fn stepped_sweep(
     let specs = Simulator::output_specs(model);
     let mesh = model.spec().meshes.first().ok_or_else(|| SimError {
         time: 0.0,
+        kind: SimErrorKind::Model,
         reason: "a stepped sweep needs a model with a mesh".into(),
     })?;
     let idx = |n: String| specs.iter().position(|v| v.name == n);
@@ -57,6 +58,7 @@ pub fn stepped_sweep(
     ) else {
         return Err(SimError {
             time: 0.0,
+            kind: SimErrorKind::Model,
             reason: "mesh outputs missing".into(),
         });
     };
@@ -67,6 +69,7 @@ pub fn stepped_sweep(
             .with_parameter("op_speed", first)
             .map_err(|e| SimError {
                 time: 0.0,
+                kind: SimErrorKind::Model,
                 reason: e.to_string(),
             })?;
     }
