@@ -7,35 +7,40 @@
 //! is written, so the file is reproducible and can be checked in and compared by a test.
 
 use crate::variables::{Causality, VarType, Variable, VariableTable};
+use fmi2_cs::LogCategory;
 use gearbox_nvh::model::Model;
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
 use quick_xml::Writer;
 use sha2::{Digest, Sha256};
 
-/// Log categories declared in the modelDescription, with their descriptions.
-pub const LOG_CATEGORIES: &[(&str, &str)] = &[
+/// Log categories declared in the modelDescription (in the order of [`LogCategory::ALL`]), with
+/// their descriptions.
+pub const LOG_CATEGORIES: [(&str, &str); 7] = [
     (
-        "logEvents",
+        LogCategory::Events.name(),
         "contact events (mesh flank changes) found during a communication step",
     ),
     (
-        "logStatusWarning",
+        LogCategory::StatusWarning.name(),
         "messages of calls that return fmi2Warning",
     ),
     (
-        "logStatusDiscard",
+        LogCategory::StatusDiscard.name(),
         "messages of calls that return fmi2Discard (solver failure in fmi2DoStep)",
     ),
     (
-        "logStatusError",
+        LogCategory::StatusError.name(),
         "messages of calls that return fmi2Error (always reported)",
     ),
     (
-        "logStatusFatal",
+        LogCategory::StatusFatal.name(),
         "messages of calls that return fmi2Fatal (always reported)",
     ),
-    ("logCalls", "every call of the FMI API with its arguments"),
-    ("logAll", "all of the above"),
+    (
+        LogCategory::Calls.name(),
+        "every call of the FMI API with its arguments",
+    ),
+    (LogCategory::All.name(), "all of the above"),
 ];
 
 /// Default experiment: long enough for the benchmark's slowest mode (415 Hz, 2 % damping, time
@@ -336,7 +341,7 @@ fn write(model: &Model, table: &VariableTable, guid: &str) -> String {
         let start = v.start.map(|s| match v.ty {
             VarType::Real => real_str(s),
             VarType::Integer => (s as i64).to_string(),
-            VarType::String => String::new(),
+            VarType::String | VarType::Boolean => String::new(),
         });
         match v.ty {
             VarType::Real => {
@@ -360,6 +365,13 @@ fn write(model: &Model, table: &VariableTable, guid: &str) -> String {
             VarType::String => {
                 let s = v.start_string.as_deref().unwrap_or("");
                 x.empty("String", &[("start", s)]);
+            }
+            VarType::Boolean => {
+                let s = v.start.map(|s| if s != 0.0 { "true" } else { "false" });
+                x.empty(
+                    "Boolean",
+                    &s.map(|s| vec![("start", s)]).unwrap_or_default(),
+                );
             }
         }
         x.end("ScalarVariable");

@@ -255,13 +255,8 @@ pub unsafe extern "C" fn fmi2FreeInstance(c: Fmi2Component) {
     }
     let _ = catch_unwind(AssertUnwindSafe(|| {
         // SAFETY: `c` came from Box::into_raw in fmi2Instantiate and is freed exactly once here.
-        let inst = unsafe { Box::from_raw(c as *mut Instance) };
-        for &p in &inst.fmu_states {
-            // SAFETY: registered addresses came from Box::into_raw of a Dynamic and were not
-            // freed (fmi2FreeFMUstate removes them from the list).
-            drop(unsafe { Box::from_raw(p as *mut crate::instance::Dynamic) });
-        }
-        drop(inst);
+        // The FMU states it still holds are freed with it (its registry owns them).
+        drop(unsafe { Box::from_raw(c as *mut Instance) });
     }));
 }
 
@@ -518,36 +513,24 @@ pub unsafe extern "C" fn fmi2SetString(
 
 // ----- FMU state ---------------------------------------------------------------------------------
 
-use crate::instance::Dynamic;
+// FMU states live in the instance's registry; the master's `fmi2FMUstate` is the registry's
+// handle (an address that is only compared, never dereferenced).
 
-fn unknown_state(p: *const c_void) -> FmiError {
-    crate::instance::error(format!(
-        "FMU state {p:?} was not created by this instance or was already freed"
-    ))
+/// The handle of a non-null state, `None` for a null one.
+fn handle(p: Fmi2FmuState) -> Option<usize> {
+    (!p.is_null()).then_some(p as usize)
 }
 
 /// # Safety
 /// FMI contract: `c` from `fmi2Instantiate`; `state` points to a writable `fmi2FMUstate`.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetFMUstate(c: Fmi2Component, state: *mut Fmi2FmuState) -> Fmi2Status {
-    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
-    // given lengths; each pointer is null-checked before use.
+    // SAFETY: the FMI contract stated on this function: a live instance and a writable
+    // `fmi2FMUstate` (null-checked by `slice_mut`).
     unsafe {
         with_instance(c, Call::GetFmuState, |i| {
-            if state.is_null() {
-                return Err(null("FMUstate"));
-            }
-            let cur = *state;
-            if cur.is_null() {
-                let p = Box::into_raw(Box::new(i.snapshot()));
-                i.fmu_states.push(p as usize);
-                *state = p as Fmi2FmuState;
-            } else if i.fmu_states.contains(&(cur as usize)) {
-                // SAFETY: a registered, live state of this instance (checked above).
-                i.snapshot_into(&mut *(cur as *mut Dynamic));
-            } else {
-                return Err(unknown_state(cur));
-            }
+            let out = slice_mut(state, 1, "FMUstate")?;
+            out[0] = i.get_fmu_state(handle(out[0]))? as Fmi2FmuState;
             Ok(Status::Ok)
         })
     }
@@ -557,19 +540,11 @@ pub unsafe extern "C" fn fmi2GetFMUstate(c: Fmi2Component, state: *mut Fmi2FmuSt
 /// FMI contract: `c` from `fmi2Instantiate`.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetFMUstate(c: Fmi2Component, state: Fmi2FmuState) -> Fmi2Status {
-    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
-    // given lengths; each pointer is null-checked before use.
+    // SAFETY: the FMI contract stated on this function: a live instance; the state pointer is
+    // only compared with the registry's handles.
     unsafe {
         with_instance(c, Call::SetFmuState, |i| {
-            if state.is_null() {
-                return Err(null("FMUstate"));
-            }
-            if !i.fmu_states.contains(&(state as usize)) {
-                return Err(unknown_state(state));
-            }
-            // SAFETY: a registered, live state of this instance (checked above).
-            let s = &*(state as *const Dynamic);
-            i.restore(s)
+            i.set_fmu_state(handle(state).ok_or_else(|| null("FMUstate"))?)
         })
     }
 }
@@ -581,40 +556,18 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(
     c: Fmi2Component,
     state: *mut Fmi2FmuState,
 ) -> Fmi2Status {
-    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
-    // given lengths; each pointer is null-checked before use.
+    // SAFETY: the FMI contract stated on this function: a live instance and a writable
+    // `fmi2FMUstate` (null-checked by `slice_mut`).
     unsafe {
         with_instance(c, Call::FreeFmuState, |i| {
-            if state.is_null() {
-                return Err(null("FMUstate"));
+            let out = slice_mut(state, 1, "FMUstate")?;
+            if let Some(h) = handle(out[0]) {
+                i.free_fmu_state(h)?;
+                out[0] = std::ptr::null_mut();
             }
-            let cur = *state;
-            if cur.is_null() {
-                return Ok(Status::Ok);
-            }
-            let Some(k) = i.fmu_states.iter().position(|&p| p == cur as usize) else {
-                return Err(unknown_state(cur));
-            };
-            i.fmu_states.swap_remove(k);
-            // SAFETY: registered states came from Box::into_raw and are freed once (removed above).
-            drop(Box::from_raw(cur as *mut Dynamic));
-            *state = std::ptr::null_mut();
             Ok(Status::Ok)
         })
     }
-}
-
-/// # Safety
-/// A registered state pointer of this instance.
-unsafe fn registered<'a>(i: &Instance, state: Fmi2FmuState) -> FmiResult<&'a Dynamic> {
-    if state.is_null() {
-        return Err(null("FMUstate"));
-    }
-    if !i.fmu_states.contains(&(state as usize)) {
-        return Err(unknown_state(state));
-    }
-    // SAFETY: registered and live (checked above).
-    Ok(unsafe { &*(state as *const Dynamic) })
 }
 
 /// # Safety
@@ -625,15 +578,12 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     state: Fmi2FmuState,
     size: *mut usize,
 ) -> Fmi2Status {
-    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
-    // given lengths; each pointer is null-checked before use.
+    // SAFETY: the FMI contract stated on this function: a live instance and a writable `size`
+    // (null-checked by `slice_mut`).
     unsafe {
         with_instance(c, Call::SerializedFmuStateSize, |i| {
-            let s = registered(i, state)?;
-            if size.is_null() {
-                return Err(null("size"));
-            }
-            *size = i.serialize(s).len();
+            let data = i.serialize_fmu_state(handle(state).ok_or_else(|| null("FMUstate"))?)?;
+            slice_mut(size, 1, "size")?[0] = data.len();
             Ok(Status::Ok)
         })
     }
@@ -648,12 +598,11 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
     bytes: *mut c_char,
     size: usize,
 ) -> Fmi2Status {
-    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
-    // given lengths; each pointer is null-checked before use.
+    // SAFETY: the FMI contract stated on this function: a live instance and `size` writable
+    // bytes at `bytes` (null-checked by `slice_mut`).
     unsafe {
         with_instance(c, Call::SerializeFmuState, |i| {
-            let s = registered(i, state)?;
-            let data = i.serialize(s);
+            let data = i.serialize_fmu_state(handle(state).ok_or_else(|| null("FMUstate"))?)?;
             if size < data.len() {
                 return Err(crate::instance::error(format!(
                     "buffer of {size} bytes is smaller than the serialized state ({} bytes, see fmi2SerializedFMUstateSize)",
@@ -676,26 +625,13 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     size: usize,
     state: *mut Fmi2FmuState,
 ) -> Fmi2Status {
-    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
-    // given lengths; each pointer is null-checked before use.
+    // SAFETY: the FMI contract stated on this function: a live instance, `size` readable bytes
+    // and a writable `fmi2FMUstate` (both null-checked by `slice`/`slice_mut`).
     unsafe {
         with_instance(c, Call::DeSerializeFmuState, |i| {
-            if state.is_null() {
-                return Err(null("FMUstate"));
-            }
+            let out = slice_mut(state, 1, "FMUstate")?;
             let data = slice(bytes as *const u8, size, "serializedState[]")?;
-            let d = i.deserialize(data)?;
-            let cur = *state;
-            if cur.is_null() {
-                let p = Box::into_raw(Box::new(d));
-                i.fmu_states.push(p as usize);
-                *state = p as Fmi2FmuState;
-            } else if i.fmu_states.contains(&(cur as usize)) {
-                // SAFETY: registered and live (checked above).
-                *(cur as *mut Dynamic) = d;
-            } else {
-                return Err(unknown_state(cur));
-            }
+            out[0] = i.deserialize_fmu_state(data, handle(out[0]))? as Fmi2FmuState;
             Ok(Status::Ok)
         })
     }

@@ -21,7 +21,7 @@
 //! - Parameters are validated as a whole model (model-file checks) when initialization needs
 //!   the simulator (fmi2ExitInitializationMode or a get of an output in initialization mode).
 
-use crate::description::{self, LOG_CATEGORIES, MAX_OUTPUT_DERIVATIVE_ORDER};
+use crate::description::{self, MAX_OUTPUT_DERIVATIVE_ORDER};
 use crate::state::{Call, State};
 use crate::uri;
 use crate::variables::{
@@ -33,66 +33,14 @@ use gearbox_nvh::transient::{Method, Simulator, SolverOptions};
 use std::ffi::{c_char, CString};
 use std::path::{Path, PathBuf};
 
-/// fmi2Status.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
-#[repr(i32)]
-pub enum Status {
-    Ok = 0,
-    Warning = 1,
-    Discard = 2,
-    Error = 3,
-    Fatal = 4,
-    Pending = 5,
-}
-
-impl Status {
-    pub fn from_code(c: i32) -> Status {
-        match c {
-            0 => Status::Ok,
-            1 => Status::Warning,
-            2 => Status::Discard,
-            3 => Status::Error,
-            5 => Status::Pending,
-            _ => Status::Fatal,
-        }
-    }
-}
-
-/// A failed call: the status to return and the message for the logger.
-#[derive(Debug, Clone, PartialEq)]
-pub struct FmiError {
-    pub status: Status,
-    pub message: String,
-}
-
-pub type FmiResult<T = Status> = Result<T, FmiError>;
-
-pub fn error(message: impl Into<String>) -> FmiError {
-    FmiError {
-        status: Status::Error,
-        message: message.into(),
-    }
-}
-
-/// Where log messages go (the master's logger, or a test's collector).
-pub trait LogSink {
-    fn log(&self, status: Status, category: &str, message: &str);
-}
+use fmi2_cs::{discard, Categories, LogCategory, StateRegistry};
+pub use fmi2_cs::{error, FmiError, FmiResult, LogSink, Status};
 
 /// fmi2StatusKind.
 pub const DO_STEP_STATUS: i32 = 0;
 pub const PENDING_STATUS: i32 = 1;
 pub const LAST_SUCCESSFUL_TIME: i32 = 2;
 pub const TERMINATED: i32 = 3;
-
-const CAT_EVENTS: usize = 0;
-const CAT_WARNING: usize = 1;
-const CAT_DISCARD: usize = 2;
-const CAT_ERROR: usize = 3;
-const CAT_FATAL: usize = 4;
-const CAT_CALLS: usize = 5;
-const CAT_ALL: usize = 6;
-const N_CAT: usize = 7;
 
 /// Everything an FMU state captures: the mutable part of an instance.
 #[derive(Debug, Clone)]
@@ -137,11 +85,11 @@ pub struct Instance {
     exc: ExcitationContext,
     /// Strings handed out by the last fmi2GetString (valid until the next call).
     strings: Vec<CString>,
-    categories: [bool; N_CAT],
+    categories: Categories,
     sink: Box<dyn LogSink>,
     d: Dynamic,
-    /// Addresses of FMU states handed out and not yet freed (checked before use).
-    pub fmu_states: Vec<usize>,
+    /// FMU states handed out and not yet freed.
+    pub fmu_states: StateRegistry<Dynamic>,
 }
 
 /// Tolerance for comparing communication points.
@@ -252,10 +200,10 @@ impl Instance {
                 packaged,
             },
             strings: Vec::new(),
-            categories: [logging_on; N_CAT],
+            categories: Categories::new(logging_on),
             sink,
             d,
-            fmu_states: Vec::new(),
+            fmu_states: StateRegistry::default(),
         })
     }
 
@@ -308,80 +256,34 @@ impl Instance {
 
     // ----- logging -----------------------------------------------------------------------
 
-    fn enabled(&self, cat: usize) -> bool {
-        self.categories[cat] || self.categories[CAT_ALL]
+    fn enabled(&self, cat: LogCategory) -> bool {
+        self.categories.enabled(cat)
     }
 
     /// Log a message of a status. Errors and fatal errors are always reported; warnings and
     /// discards when their category (or logAll) is enabled.
     pub fn log_status(&self, status: Status, message: &str) {
-        let (cat, always) = match status {
-            Status::Warning => (CAT_WARNING, false),
-            Status::Discard => (CAT_DISCARD, false),
-            Status::Error => (CAT_ERROR, true),
-            Status::Fatal => (CAT_FATAL, true),
-            _ => (CAT_ALL, false),
-        };
+        let (cat, always) = LogCategory::of_status(status);
         if always || self.enabled(cat) {
-            self.sink.log(status, LOG_CATEGORIES[cat].0, message);
+            self.sink.log(status, cat.name(), message);
         }
     }
 
     /// Log an API call (category logCalls).
     pub fn log_call(&self, call: Call) {
-        if self.enabled(CAT_CALLS) {
+        if self.enabled(LogCategory::Calls) {
             self.sink
-                .log(Status::Ok, LOG_CATEGORIES[CAT_CALLS].0, call.name());
+                .log(Status::Ok, LogCategory::Calls.name(), call.name());
         }
     }
 
     /// The state-machine check, in one place.
     pub fn check(&self, call: Call) -> FmiResult<()> {
-        if self.d.state == State::Fatal && call != Call::FreeInstance {
-            return Err(FmiError {
-                status: Status::Fatal,
-                message: "the instance is in the Fatal state after an internal error; only fmi2FreeInstance is possible".into(),
-            });
-        }
-        if call.allowed_in(self.d.state)
-            || (call == Call::FreeInstance && self.d.state == State::Fatal)
-        {
-            Ok(())
-        } else {
-            Err(error(format!(
-                "not allowed in state {} (allowed in: {})",
-                self.d.state.name(),
-                call.allowed_states()
-            )))
-        }
+        fmi2_cs::state::check(self.d.state, call)
     }
 
     pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> FmiResult {
-        if categories.is_empty() {
-            self.categories = [on; N_CAT];
-            return Ok(Status::Ok);
-        }
-        let mut idx = Vec::with_capacity(categories.len());
-        for c in categories {
-            match LOG_CATEGORIES.iter().position(|(n, _)| n == c) {
-                Some(i) => idx.push(i),
-                None => {
-                    let names: Vec<&str> = LOG_CATEGORIES.iter().map(|c| c.0).collect();
-                    return Err(error(format!(
-                        "unknown log category {c:?} (declared: {})",
-                        names.join(", ")
-                    )));
-                }
-            }
-        }
-        for i in idx {
-            if i == CAT_ALL {
-                self.categories = [on; N_CAT];
-            } else {
-                self.categories[i] = on;
-            }
-        }
-        Ok(Status::Ok)
+        self.categories.set(on, categories)
     }
 
     // ----- life cycle ---------------------------------------------------------------------
@@ -987,7 +889,7 @@ impl Instance {
             Ok(()) => {
                 self.d.last_successful_time = sim.time();
                 self.d.last_step_status = Status::Ok;
-                if self.enabled(CAT_EVENTS) {
+                if self.enabled(LogCategory::Events) {
                     self.log_events(tc, t_end);
                 }
                 Ok(Status::Ok)
@@ -1019,8 +921,7 @@ impl Instance {
                     "{n} contact change(s) in [{t0}, {t1}] s ({name} = {})",
                     y[k]
                 );
-                self.sink
-                    .log(Status::Ok, LOG_CATEGORIES[CAT_EVENTS].0, &msg);
+                self.sink.log(Status::Ok, LogCategory::Events.name(), &msg);
             }
         }
     }
@@ -1070,22 +971,53 @@ impl Instance {
 
     // ----- FMU state --------------------------------------------------------------------------
 
-    pub fn snapshot(&self) -> Dynamic {
-        self.d.clone()
+    /// fmi2GetFMUstate: a new state (`None`), or overwrite the registered state `handle` in
+    /// place. Returns the handle.
+    pub fn get_fmu_state(&mut self, handle: Option<usize>) -> FmiResult<usize> {
+        match handle {
+            None => Ok(self.fmu_states.insert(self.d.clone())),
+            Some(h) => {
+                self.fmu_states.get_mut(h)?.clone_from(&self.d);
+                Ok(h)
+            }
+        }
     }
 
-    /// Overwrite a snapshot in place (fmi2GetFMUstate with a non-null state): reuses buffers.
-    pub fn snapshot_into(&self, target: &mut Dynamic) {
-        target.clone_from(&self.d);
-    }
-
-    pub fn restore(&mut self, s: &Dynamic) -> FmiResult {
-        self.d.clone_from(s);
+    /// fmi2SetFMUstate.
+    pub fn set_fmu_state(&mut self, handle: usize) -> FmiResult {
+        self.d.clone_from(self.fmu_states.get(handle)?);
         Ok(Status::Ok)
     }
 
+    /// fmi2FreeFMUstate.
+    pub fn free_fmu_state(&mut self, handle: usize) -> FmiResult {
+        self.fmu_states.remove(handle)?;
+        Ok(Status::Ok)
+    }
+
+    /// fmi2SerializeFMUstate (and its size).
+    pub fn serialize_fmu_state(&self, handle: usize) -> FmiResult<Vec<u8>> {
+        Ok(self.serialize(self.fmu_states.get(handle)?))
+    }
+
+    /// fmi2DeSerializeFMUstate: into a new state (`None`) or the registered state `handle`.
+    pub fn deserialize_fmu_state(
+        &mut self,
+        bytes: &[u8],
+        handle: Option<usize>,
+    ) -> FmiResult<usize> {
+        let d = self.deserialize(bytes)?;
+        match handle {
+            None => Ok(self.fmu_states.insert(d)),
+            Some(h) => {
+                *self.fmu_states.get_mut(h)? = d;
+                Ok(h)
+            }
+        }
+    }
+
     /// The versioned byte form of a snapshot (never raw memory).
-    pub fn serialize(&self, s: &Dynamic) -> Vec<u8> {
+    fn serialize(&self, s: &Dynamic) -> Vec<u8> {
         let mut w = Bytes(Vec::with_capacity(256));
         w.0.extend_from_slice(STATE_MAGIC);
         w.u32(STATE_VERSION);
@@ -1127,7 +1059,7 @@ impl Instance {
         w.0
     }
 
-    pub fn deserialize(&self, bytes: &[u8]) -> FmiResult<Dynamic> {
+    fn deserialize(&self, bytes: &[u8]) -> FmiResult<Dynamic> {
         let mut r = Reader { b: bytes, pos: 0 };
         let bad = |why: &str| error(format!("serialized FMU state rejected: {why}"));
         if r.take(STATE_MAGIC.len()).map_err(|e| bad(&e))? != STATE_MAGIC {
@@ -1226,13 +1158,6 @@ impl Instance {
             })
         };
         inner().map_err(|e| bad(&e))
-    }
-}
-
-fn discard(message: String) -> FmiError {
-    FmiError {
-        status: Status::Discard,
-        message,
     }
 }
 

@@ -6,10 +6,11 @@
 pub mod description;
 pub mod ffi;
 pub mod instance;
-pub mod state;
 pub mod uri;
 pub mod variables;
 
 pub use description::model_description;
+/// The generic FMI 2.0 state machine (re-exported from `fmi2-cs`).
+pub use fmi2_cs::state;
 pub use instance::Instance;
 pub use variables::VariableTable;

@@ -11,73 +11,7 @@ use gearbox_nvh::model::params::{self, Target};
 use gearbox_nvh::model::Model;
 use gearbox_nvh::transient::{Input, Simulator, SolverOptions, ValueKind};
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Causality {
-    Parameter,
-    Input,
-    Output,
-}
-
-impl Causality {
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Causality::Parameter => "parameter",
-            Causality::Input => "input",
-            Causality::Output => "output",
-        }
-    }
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Variability {
-    Fixed,
-    Discrete,
-    Continuous,
-}
-
-impl Variability {
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Variability::Fixed => "fixed",
-            Variability::Discrete => "discrete",
-            Variability::Continuous => "continuous",
-        }
-    }
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Initial {
-    /// Start value given, used as is (parameters).
-    Exact,
-    /// No start value; computed in initialization mode (outputs).
-    Calculated,
-}
-
-impl Initial {
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Initial::Exact => "exact",
-            Initial::Calculated => "calculated",
-        }
-    }
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum VarType {
-    Real,
-    Integer,
-    String,
-}
-
-impl VarType {
-    pub fn as_str(self) -> &'static str {
-        match self {
-            VarType::Real => "Real",
-            VarType::Integer => "Integer",
-            VarType::String => "String",
-        }
-    }
-}
+pub use fmi2_cs::{Causality, Initial, VarType, Variability};
 
 /// A solver control exposed as a fixed parameter.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -287,7 +287,7 @@ impl<'a> Fmu<'a> {
                 gearbox_nvh_fmu::variables::VarType::Integer => {
                     out.push(f64::from(self.get_int(&[v.vr]).1[0]))
                 }
-                gearbox_nvh_fmu::variables::VarType::String => {}
+                _ => {}
             }
         }
         out

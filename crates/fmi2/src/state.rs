@@ -1,9 +1,11 @@
 //! The FMI 2.0 Co-Simulation state machine (FMI 2.0.4, section 4.2.4): the states and ONE table
 //! of the states in which each function may be called, checked in one place
-//! (`Instance::check`).
+//! ([`check`]).
 //!
 //! Our calls are synchronous, so `StepInProgress` and `StepCanceled` are never entered; they are
 //! kept so the table reads like the standard's.
+
+use crate::status::{error, FmiError, FmiResult, Status};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[repr(u32)]
@@ -201,6 +203,29 @@ impl Call {
     }
 }
 
+/// The state-machine check of a call in a state, in one place. In the Fatal state only
+/// fmi2FreeInstance is possible (and returns fmi2Fatal otherwise).
+pub fn check(state: State, call: Call) -> FmiResult<()> {
+    if state == State::Fatal {
+        if call == Call::FreeInstance {
+            return Ok(());
+        }
+        return Err(FmiError {
+            status: Status::Fatal,
+            message: "the instance is in the Fatal state after an internal error; only fmi2FreeInstance is possible".into(),
+        });
+    }
+    if call.allowed_in(state) {
+        Ok(())
+    } else {
+        Err(error(format!(
+            "not allowed in state {} (allowed in: {})",
+            state.name(),
+            call.allowed_states()
+        )))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -219,5 +244,67 @@ mod tests {
         assert!(!Call::SetReal.allowed_in(State::Terminated));
         assert!(!Call::GetReal.allowed_in(State::Instantiated));
         assert_eq!(Call::Terminate.allowed_states(), "StepComplete, StepFailed");
+    }
+
+    #[test]
+    fn every_call_is_in_the_table() {
+        use Call::*;
+        let all = [
+            SetDebugLogging,
+            FreeInstance,
+            SetupExperiment,
+            EnterInitializationMode,
+            ExitInitializationMode,
+            Terminate,
+            Reset,
+            GetReal,
+            GetInteger,
+            GetBoolean,
+            GetString,
+            SetReal,
+            SetInteger,
+            SetBoolean,
+            SetString,
+            GetFmuState,
+            SetFmuState,
+            FreeFmuState,
+            SerializedFmuStateSize,
+            SerializeFmuState,
+            DeSerializeFmuState,
+            GetDirectionalDerivative,
+            SetRealInputDerivatives,
+            GetRealOutputDerivatives,
+            DoStep,
+            CancelStep,
+            GetStatus,
+            GetRealStatus,
+            GetIntegerStatus,
+            GetBooleanStatus,
+            GetStringStatus,
+        ];
+        for c in all {
+            assert!(TABLE.iter().any(|e| e.0 == c), "{c:?}");
+        }
+        for s in State::ALL {
+            assert_eq!(State::from_code(s as u32), Some(s));
+        }
+    }
+
+    #[test]
+    fn check_follows_the_table_and_fatal_allows_only_free() {
+        assert!(check(State::StepComplete, Call::DoStep).is_ok());
+        let e = check(State::Instantiated, Call::DoStep).unwrap_err();
+        assert_eq!(e.status, Status::Error);
+        assert!(
+            e.message.contains("allowed in: StepComplete"),
+            "{}",
+            e.message
+        );
+        assert_eq!(
+            check(State::Fatal, Call::GetReal).unwrap_err().status,
+            Status::Fatal
+        );
+        assert!(check(State::Fatal, Call::FreeInstance).is_ok());
+        assert!(check(State::Terminated, Call::FreeInstance).is_ok());
     }
 }

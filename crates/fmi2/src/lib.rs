@@ -1,0 +1,19 @@
+//! Generic FMI 2.0 Co-Simulation plumbing, independent of any model: the state machine
+//! ([`state`]), status codes and errors ([`status`]), logging categories ([`logging`]), typed
+//! variable attributes with the standard's legal-combination check ([`variable`]) and the
+//! registry of FMU states handed out to a master ([`registry`]).
+//!
+//! No `unsafe`: the C boundary (pointers, `#[no_mangle]` exports) lives in the FMU's cdylib.
+#![forbid(unsafe_code)]
+
+pub mod logging;
+pub mod registry;
+pub mod state;
+pub mod status;
+pub mod variable;
+
+pub use logging::{Categories, LogCategory, LogSink};
+pub use registry::StateRegistry;
+pub use state::{Call, State};
+pub use status::{discard, error, FmiError, FmiResult, Status};
+pub use variable::{check_attributes, Causality, Initial, IntegerType, VarType, Variability};
