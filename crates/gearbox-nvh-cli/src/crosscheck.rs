@@ -9,7 +9,7 @@
 
 use crate::package::{write_fmu, FmuContents};
 use gearbox_nvh::model::{Model, BENCHMARK_JSON};
-use gearbox_nvh::transient::{Input, Simulator, SolverOptions};
+use gearbox_nvh::transient::{Input, Simulator};
 use std::path::{Path, PathBuf};
 
 /// One exported case.
@@ -103,7 +103,7 @@ fn interpolate(profile: &[(f64, f64)], t: f64) -> f64 {
 pub fn reference_csv(c: &Case) -> Result<String, String> {
     let specs = Simulator::output_specs(&c.model);
     let inputs = Simulator::input_specs(&c.model);
-    let options = gearbox_nvh_fmu::instance::solver_options(&c.model, &SolverOptions::default());
+    let options = gearbox_nvh_fmu::instance::solver_options(&c.model);
     let mut sim = Simulator::new(&c.model, &options).map_err(|e| e.to_string())?;
     sim.set_time(0.0);
     for s in &inputs {

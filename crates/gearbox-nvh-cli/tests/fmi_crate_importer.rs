@@ -8,7 +8,7 @@ use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{CoSimulation, Common};
 use fmi::traits::FmiImport;
 use gearbox_nvh::model::{Model, BENCHMARK_JSON};
-use gearbox_nvh::transient::{Input, Simulator, SolverOptions};
+use gearbox_nvh::transient::{Input, Simulator};
 use gearbox_nvh_cli::package::{write_fmu, FmuContents};
 use gearbox_nvh_fmu::variables::{Binding, VarType};
 use gearbox_nvh_fmu::VariableTable;
@@ -79,11 +79,8 @@ fn fmi_crate_runs_the_fmu_like_the_library_transient() {
         .iter()
         .map(|n| specs.iter().position(|s| &s.name == n).unwrap())
         .collect();
-    let mut sim = Simulator::new(
-        &model,
-        &gearbox_nvh_fmu::instance::solver_options(&model, &SolverOptions::default()),
-    )
-    .unwrap();
+    let mut sim =
+        Simulator::new(&model, &gearbox_nvh_fmu::instance::solver_options(&model)).unwrap();
     sim.set_time(0.0);
     // the calls the FMU makes at initialization: every input once, in table order, at its
     // start value or the master's value

@@ -8,7 +8,7 @@
 use test_support::fmi as fmi_common;
 
 use gearbox_nvh::model::{Model, BENCHMARK_JSON};
-use gearbox_nvh::transient::{Input, Simulator, SolverOptions};
+use gearbox_nvh::transient::{Input, Simulator};
 use gearbox_nvh_cli::package::{write_fmu, FmuContents};
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -50,11 +50,8 @@ fn fresh_fmu(dir: &Path) -> PathBuf {
 fn reference_csv(dir: &Path) -> PathBuf {
     let model = Model::benchmark();
     let specs = Simulator::output_specs(&model);
-    let mut sim = Simulator::new(
-        &model,
-        &gearbox_nvh_fmu::instance::solver_options(&model, &SolverOptions::default()),
-    )
-    .unwrap();
+    let mut sim =
+        Simulator::new(&model, &gearbox_nvh_fmu::instance::solver_options(&model)).unwrap();
     sim.set_time(0.0);
     // the calls the FMU makes at initialization (fmpy sets op_speed as a start value)
     for s in Simulator::input_specs(&model) {

@@ -110,7 +110,7 @@ impl Drop for Inst {
 fn rhs_ns() -> f64 {
     use gearbox_nvh::transient::system::System;
     let m = Model::benchmark();
-    let o = gearbox_nvh_fmu::instance::solver_options(&m, &SolverOptions::default());
+    let o = gearbox_nvh_fmu::instance::solver_options(&m);
     let sys = System::new(&m, o.rtol, o.atol);
     let mut y = vec![0.0; sys.layout.len];
     sys.static_state(0.0, &mut y);
@@ -237,7 +237,7 @@ fn main() {
     let per_call = t0.elapsed().as_secs_f64() / n as f64 * 1e9;
     drop(f);
     let m = Model::benchmark();
-    let o = gearbox_nvh_fmu::instance::solver_options(&m, &SolverOptions::default());
+    let o = gearbox_nvh_fmu::instance::solver_options(&m);
     let mut sim = Simulator::new(&m, &o).unwrap();
     sim.set_time(0.0);
     for k in 1..1000 {

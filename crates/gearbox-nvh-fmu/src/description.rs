@@ -6,7 +6,7 @@
 //! capabilities) changes it, and the same model always gives the same GUID. No generation date
 //! is written, so the file is reproducible and can be checked in and compared by a test.
 
-use crate::variables::{Causality, VarType, Variable, VariableTable};
+use crate::variables::{Causality, VarType, VariableTable, INTEGER_TYPES};
 use fmi2_cs::LogCategory;
 use gearbox_nvh::model::Model;
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
@@ -125,20 +125,6 @@ fn real_type_name(unit: &str) -> String {
             "Unit_{}",
             unit.replace(|c: char| !c.is_ascii_alphanumeric(), "_")
         ),
-    }
-}
-
-fn integer_type_name(v: &Variable) -> Option<&'static str> {
-    if v.causality == Causality::Output && v.name.ends_with("_contact") {
-        Some("ContactState")
-    } else if v.name.ends_with("_contact_events") {
-        Some("EventCount")
-    } else if v.name == "sol_method" {
-        Some("SolverMethod")
-    } else if v.name.ends_with("_excitation_source") {
-        Some("ExcitationSource")
-    } else {
-        None
     }
 }
 
@@ -264,39 +250,18 @@ fn write(model: &Model, table: &VariableTable, guid: &str) -> String {
         x.end("SimpleType");
         types.push(name);
     }
-    let int_types = [
-        (
-            "ContactState",
-            "1 drive flank, 0 free flight, -1 back flank",
-            "-1",
-            Some("1"),
-        ),
-        ("EventCount", "number of contact changes", "0", None),
-        (
-            "SolverMethod",
-            "0 explicit Runge-Kutta pair, 1 A-stable implicit method, 2 exponential integrator",
-            "0",
-            Some("2"),
-        ),
-        (
-            "ExcitationSource",
-            "-1 automatic, 0 Fourier series, 1 descriptor table, 2 streamed inputs",
-            "-1",
-            Some("2"),
-        ),
-    ];
-    for (name, d, min, max) in int_types {
-        if !table
-            .vars
-            .iter()
-            .any(|v| integer_type_name(v) == Some(name))
-        {
+    for t in INTEGER_TYPES {
+        if !table.vars.iter().any(|v| v.declared_type == Some(t)) {
             continue;
         }
-        x.start("SimpleType", &[("name", name), ("description", d)]);
-        match max {
-            Some(m) => x.empty("Integer", &[("min", min), ("max", m)]),
-            None => x.empty("Integer", &[("min", min)]),
+        x.start(
+            "SimpleType",
+            &[("name", t.name), ("description", t.description)],
+        );
+        let min = t.min.to_string();
+        match t.max.map(|m| m.to_string()) {
+            Some(m) => x.empty("Integer", &[("min", &min), ("max", &m)]),
+            None => x.empty("Integer", &[("min", &min)]),
         }
         x.end("SimpleType");
     }
@@ -354,8 +319,8 @@ fn write(model: &Model, table: &VariableTable, guid: &str) -> String {
             }
             VarType::Integer => {
                 let mut a: Vec<(&str, &str)> = Vec::new();
-                if let Some(t) = integer_type_name(v) {
-                    a.push(("declaredType", t));
+                if let Some(t) = v.declared_type {
+                    a.push(("declaredType", t.name));
                 }
                 if let Some(s) = &start {
                     a.push(("start", s));

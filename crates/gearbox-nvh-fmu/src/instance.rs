@@ -25,11 +25,12 @@ use crate::description::{self, MAX_OUTPUT_DERIVATIVE_ORDER};
 use crate::state::{Call, State};
 use crate::uri;
 use crate::variables::{
-    Binding, Causality, DerivativeSource, ExcitationSource, SolverField, VarType, VariableTable,
+    Binding, Causality, DerivativeSource, ExcitationSource, VarType, VariableTable,
 };
 use gearbox_nvh::excitation::{Descriptor, Excitation, MeshExcitation};
-use gearbox_nvh::model::{params, Model, ModelFile};
-use gearbox_nvh::transient::{Method, Simulator, SolverOptions};
+use gearbox_nvh::model::params::{self, Target};
+use gearbox_nvh::model::{Model, ModelFile};
+use gearbox_nvh::transient::{Simulator, SolverOptions};
 use std::ffi::{c_char, CString};
 use std::path::{Path, PathBuf};
 
@@ -47,7 +48,6 @@ pub const TERMINATED: i32 = 3;
 pub struct Dynamic {
     state: State,
     spec: ModelFile,
-    options: SolverOptions,
     rtol_set_by_master: bool,
     start_time: f64,
     stop_time: Option<f64>,
@@ -97,17 +97,11 @@ pub fn time_tolerance(t: f64, tc: f64, h: f64) -> f64 {
     1e-9 * t.abs().max(tc.abs()) + 1e-3 * h.abs()
 }
 
-/// The solver options an instance of `model` runs with, given the FMU's own solver controls
-/// (`own`, used where the model file declares none). A fresh instance uses
-/// `solver_options(model, &SolverOptions::default())`; references computed with the library
-/// use the same.
-pub fn solver_options(model: &Model, own: &SolverOptions) -> SolverOptions {
-    if model.parameter("sol_rtol").is_some() {
-        // the model file's `solver` section, whose values are the FMU parameters sol_*
-        SolverOptions::from_model(model)
-    } else {
-        own.clone()
-    }
+/// The solver options an instance of `model` runs with: the model file's `solver` section,
+/// whose values are the FMU parameters `sol_*`. References computed with the library use the
+/// same.
+pub fn solver_options(model: &Model) -> SolverOptions {
+    SolverOptions::from_model(model)
 }
 
 /// File names the packager gives a descriptor in `resources/`, by the form it was in.
@@ -215,7 +209,6 @@ impl Instance {
         Dynamic {
             state: State::Instantiated,
             spec: base.spec().clone(),
-            options: SolverOptions::default(),
             rtol_set_by_master: false,
             start_time: 0.0,
             stop_time: None,
@@ -309,10 +302,7 @@ impl Instance {
                 return Err(error(format!("tolerance {tol} is not a positive number")));
             }
             if !self.d.rtol_set_by_master {
-                match self.table.by_name("sol_rtol").map(|v| v.binding) {
-                    Some(Binding::Param(t)) => params::set(&mut self.d.spec, t, tol),
-                    _ => self.d.options.rtol = tol,
-                }
+                params::set(&mut self.d.spec, Target::SolverRtol, tol);
                 self.d.dirty = true;
             }
         }
@@ -348,12 +338,6 @@ impl Instance {
     pub fn reset(&mut self) -> FmiResult {
         self.d = Self::initial(&self.base, &self.table);
         Ok(Status::Ok)
-    }
-
-    /// The solver options a simulator of `model` runs with. Solver controls that the FMU
-    /// itself declares (Binding::Solver) live in `d.options`.
-    fn options_for(model: &Model, own: &SolverOptions) -> SolverOptions {
-        solver_options(model, own)
     }
 
     /// The excitation mesh `mesh` of `model` runs with, from the source and file parameters:
@@ -426,14 +410,13 @@ impl Instance {
     fn build_sim(
         &self,
         spec: &ModelFile,
-        options: &SolverOptions,
         start_time: f64,
         exc_source: &[i32],
         exc_file: &[String],
     ) -> FmiResult<Simulator> {
         let model = Model::new(spec.clone(), &spec.name)
             .map_err(|e| error(format!("the parameters do not form a valid model: {e}")))?;
-        let options = Self::options_for(&model, options);
+        let options = solver_options(&model);
         let mut sim = Simulator::new(&model, &options)
             .map_err(|e| error(format!("cannot start the transient solver: {e}")))?;
         sim.set_time(start_time);
@@ -453,7 +436,6 @@ impl Instance {
         }
         let mut sim = self.build_sim(
             &self.d.spec,
-            &self.d.options,
             self.d.start_time,
             &self.d.exc_source,
             &self.d.exc_file,
@@ -496,12 +478,6 @@ impl Instance {
         Ok(match binding {
             Binding::Param(t) => params::get(&self.d.spec, t),
             Binding::Input(k, _) => self.d.inputs[k],
-            Binding::Solver(f) => match f {
-                SolverField::Rtol => self.d.options.rtol,
-                SolverField::Atol => self.d.options.atol,
-                SolverField::MaxStep => self.d.options.max_step,
-                SolverField::Method => f64::from(crate::variables::method_code(&self.d.options)),
-            },
             Binding::ExcitationSource(m) => f64::from(self.d.exc_source[m]),
             Binding::ExcitationFile(_) => return Err(error("a String variable has no number")),
             Binding::Output(k) => {
@@ -610,32 +586,11 @@ impl Instance {
                         if fractional { " or not whole" } else { "" }
                     )));
                 }
-                if matches!(var.name.as_str(), "sol_rtol" | "sol_atol" | "sol_max_step") && v <= 0.0
-                {
+                if var.positive && v <= 0.0 {
                     return Err(error(format!(
                         "{} (value reference {}): value {v} must be > 0",
                         var.name, var.vr
                     )));
-                }
-                if let Binding::Solver(f) = var.binding {
-                    let ok = match f {
-                        SolverField::Method => {
-                            v.fract() == 0.0 && Method::from_code(v as i64).is_some()
-                        }
-                        _ => v > 0.0,
-                    };
-                    if !ok {
-                        return Err(error(format!(
-                            "{} (value reference {}): value {v} out of range ({})",
-                            var.name,
-                            var.vr,
-                            if f == SolverField::Method {
-                                "0, 1 or 2"
-                            } else {
-                                "> 0"
-                            }
-                        )));
-                    }
                 }
                 Ok(())
             }
@@ -643,23 +598,12 @@ impl Instance {
     }
 
     fn write(&mut self, i: usize, v: f64) {
-        if self.table.vars[i].name == "sol_rtol" {
+        if self.table.vars[i].binding == Binding::Param(Target::SolverRtol) {
             self.d.rtol_set_by_master = true;
         }
         match self.table.vars[i].binding {
             Binding::Param(t) => {
                 params::set(&mut self.d.spec, t, v);
-                self.d.dirty = true;
-            }
-            Binding::Solver(f) => {
-                match f {
-                    SolverField::Rtol => self.d.options.rtol = v,
-                    SolverField::Atol => self.d.options.atol = v,
-                    SolverField::MaxStep => self.d.options.max_step = v,
-                    SolverField::Method => {
-                        self.d.options.method = Method::from_code(v as i64).unwrap_or_default()
-                    }
-                }
                 self.d.dirty = true;
             }
             Binding::Input(k, input) => {
@@ -1023,10 +967,6 @@ impl Instance {
         w.u32(STATE_VERSION);
         w.str(&self.guid);
         w.u32(s.state as u32);
-        w.f64(s.options.rtol);
-        w.f64(s.options.atol);
-        w.f64(s.options.max_step);
-        w.u32(crate::variables::method_code(&s.options) as u32);
         w.u8(s.rtol_set_by_master as u8);
         w.f64(s.start_time);
         w.u8(s.stop_time.is_some() as u8);
@@ -1080,15 +1020,6 @@ impl Instance {
         }
         let mut inner = || -> Result<Dynamic, String> {
             let state = State::from_code(r.u32()?).ok_or("bad state code")?;
-            let mut options = SolverOptions {
-                rtol: r.f64()?,
-                atol: r.f64()?,
-                max_step: r.f64()?,
-                ..SolverOptions::default()
-            };
-            let code = r.u32()?;
-            options.method =
-                Method::from_code(i64::from(code)).ok_or_else(|| format!("bad method {code}"))?;
             let rtol_set_by_master = r.u8()? != 0;
             let start_time = r.f64()?;
             let has_stop = r.u8()? != 0;
@@ -1127,7 +1058,7 @@ impl Instance {
                 let n = r.u64()? as usize;
                 let b = r.take(n)?;
                 let mut sim = self
-                    .build_sim(&spec, &options, start_time, &exc_source, &exc_file)
+                    .build_sim(&spec, start_time, &exc_source, &exc_file)
                     .map_err(|e| e.message)?;
                 sim.restore_bytes(b).map_err(|e| e.to_string())?;
                 Some(sim)
@@ -1140,7 +1071,6 @@ impl Instance {
             Ok(Dynamic {
                 state,
                 spec,
-                options,
                 rtol_set_by_master,
                 start_time,
                 stop_time: has_stop.then_some(stop),
@@ -1162,7 +1092,7 @@ impl Instance {
 }
 
 const STATE_MAGIC: &[u8] = b"GNVH-FMUSTATE\0";
-const STATE_VERSION: u32 = 2;
+const STATE_VERSION: u32 = 3;
 
 struct Bytes(Vec<u8>);
 

@@ -2,26 +2,22 @@
 //! transient inputs and outputs, solver controls). Both the get/set dispatch of the instance
 //! and `modelDescription.xml` are generated from this table, so they cannot disagree.
 //!
+//! Every attribute comes from where the variable is declared: inputs and outputs from
+//! `Simulator::input_specs`/`output_specs` (kind, role, derivative links), parameters from
+//! `model::params` (kind, range, whether an operating value is an input); nothing is inferred
+//! from a name.
+//!
 //! Value references are the 1-based position in the table (one namespace for all types),
-//! so they are stable for a given model file. Order: inputs, model parameters, solver
-//! parameters, outputs, then the excitation parameters of each mesh (`<mesh>_excitation_source`,
+//! so they are stable for a given model file. Order: inputs, model parameters (the solver
+//! controls among them), outputs, then the excitation parameters of each mesh (`<mesh>_excitation_source`,
 //! `<mesh>_excitation_file`; appended last so the earlier references did not move).
 
+use fmi2_cs::IntegerType;
 use gearbox_nvh::model::params::{self, Target};
 use gearbox_nvh::model::Model;
-use gearbox_nvh::transient::{Input, Simulator, SolverOptions, ValueKind};
+use gearbox_nvh::transient::{Input, Role, Simulator, ValueKind};
 
 pub use fmi2_cs::{Causality, Initial, VarType, Variability};
-
-/// A solver control exposed as a fixed parameter.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum SolverField {
-    Rtol,
-    Atol,
-    MaxStep,
-    /// 0 explicit embedded Runge-Kutta pair, 1 A-stable implicit method.
-    Method,
-}
 
 /// What a variable reads and writes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -32,12 +28,44 @@ pub enum Binding {
     Input(usize, Input),
     /// A transient output; the index is into `Simulator::outputs()`.
     Output(usize),
-    Solver(SolverField),
     /// `<mesh>_excitation_source` of mesh `i` (Integer, see [`ExcitationSource`]).
     ExcitationSource(usize),
     /// `<mesh>_excitation_file` of mesh `i` (String: a descriptor path).
     ExcitationFile(usize),
 }
+
+/// The Integer types of the TypeDefinitions, in the order they are written.
+pub const CONTACT_STATE: IntegerType = IntegerType {
+    name: "ContactState",
+    description: "1 drive flank, 0 free flight, -1 back flank",
+    min: -1,
+    max: Some(1),
+};
+pub const EVENT_COUNT: IntegerType = IntegerType {
+    name: "EventCount",
+    description: "number of contact changes",
+    min: 0,
+    max: None,
+};
+pub const SOLVER_METHOD: IntegerType = IntegerType {
+    name: "SolverMethod",
+    description:
+        "0 explicit Runge-Kutta pair, 1 A-stable implicit method, 2 exponential integrator",
+    min: 0,
+    max: Some(2),
+};
+pub const EXCITATION_SOURCE: IntegerType = IntegerType {
+    name: "ExcitationSource",
+    description: "-1 automatic, 0 Fourier series, 1 descriptor table, 2 streamed inputs",
+    min: -1,
+    max: Some(2),
+};
+pub const INTEGER_TYPES: [&IntegerType; 4] = [
+    &CONTACT_STATE,
+    &EVENT_COUNT,
+    &SOLVER_METHOD,
+    &EXCITATION_SOURCE,
+];
 
 /// Values of `<mesh>_excitation_source`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -92,6 +120,10 @@ pub struct Variable {
     pub start_string: Option<String>,
     pub min: Option<f64>,
     pub max: Option<f64>,
+    /// A written value must be > 0.
+    pub positive: bool,
+    /// The declared Integer type (its range is `min`/`max`).
+    pub declared_type: Option<&'static IntegerType>,
     pub binding: Binding,
 }
 
@@ -104,11 +136,6 @@ pub struct VariableTable {
     pub event_counters: Vec<usize>,
     pub n_inputs: usize,
     pub n_outputs: usize,
-}
-
-/// Names that are parameters in `model::params` but inputs of the FMU.
-fn is_input_name(name: &str) -> bool {
-    matches!(name, "op_speed" | "op_mesh_load")
 }
 
 impl VariableTable {
@@ -135,18 +162,17 @@ impl VariableTable {
                 start_string: None,
                 min: None,
                 max: None,
+                positive: false,
+                declared_type: None,
                 binding: Binding::Input(i, s.input),
             });
         }
-        let model_params = params::parameters(spec);
-        // Solver controls the model file itself declares as parameters are not repeated.
-        let declared = |name: &str| model_params.iter().any(|p| p.name == name);
-        for p in model_params.clone() {
-            if is_input_name(&p.name) {
-                continue;
-            }
-            // The integration method is a choice, an Integer on the FMI side.
-            let method = p.name == "sol_method";
+        // Operating values that are transient inputs are declared once, as the input above.
+        for p in params::parameters(spec)
+            .into_iter()
+            .filter(|p| p.input.is_none())
+        {
+            let integer = p.kind == ValueKind::Integer;
             push(Variable {
                 vr: 0,
                 start: Some(params::get(spec, p.target)),
@@ -156,59 +182,19 @@ impl VariableTable {
                 causality: Causality::Parameter,
                 variability: Variability::Fixed,
                 initial: Some(Initial::Exact),
-                ty: if method {
+                ty: if integer {
                     VarType::Integer
                 } else {
                     VarType::Real
                 },
-                unit: if method { "" } else { p.unit },
-                min: method.then_some(0.0),
-                max: method.then_some(2.0),
+                // Integers have no unit on the FMI side.
+                unit: if integer { "" } else { p.unit },
+                min: p.min,
+                max: p.max,
+                positive: p.positive,
+                declared_type: (p.target == Target::SolverMethod).then_some(&SOLVER_METHOD),
                 binding: Binding::Param(p.target),
             });
-        }
-        let o = SolverOptions::default();
-        let solver = [
-            ("sol_rtol", "1", "relative tolerance of the transient solver (fmi2SetupExperiment's tolerance overrides it when defined)", o.rtol, SolverField::Rtol),
-            ("sol_atol", "m", "absolute tolerance of the transient solver", o.atol, SolverField::Atol),
-            ("sol_max_step", "s", "largest internal step of the transient solver", o.max_step, SolverField::MaxStep),
-        ];
-        for (name, unit, d, start, f) in solver {
-            if declared(name) {
-                continue;
-            }
-            push(Variable {
-                vr: 0,
-                name: name.into(),
-                description: d.into(),
-                causality: Causality::Parameter,
-                variability: Variability::Fixed,
-                initial: Some(Initial::Exact),
-                ty: VarType::Real,
-                unit,
-                start: Some(start),
-                start_string: None,
-                min: Some(0.0),
-                max: None,
-                binding: Binding::Solver(f),
-            });
-        }
-        if !declared("sol_method") {
-            push(Variable {
-            vr: 0,
-            name: "sol_method".into(),
-            description: "integration method: 0 explicit embedded Runge-Kutta pair, 1 A-stable implicit method (stiff models), 2 exponential integrator (linear time-invariant models)".into(),
-            causality: Causality::Parameter,
-            variability: Variability::Fixed,
-            initial: Some(Initial::Exact),
-            ty: VarType::Integer,
-            unit: "",
-            start: Some(method_code(&o) as f64),
-            start_string: None,
-            min: Some(0.0),
-            max: Some(2.0),
-            binding: Binding::Solver(SolverField::Method),
-        });
         }
         let outputs = Simulator::output_specs(model);
         let n_outputs = outputs.len();
@@ -219,23 +205,16 @@ impl VariableTable {
                 ValueKind::Real => (VarType::Real, Variability::Continuous),
                 ValueKind::Integer => (VarType::Integer, Variability::Discrete),
             };
-            let (min, max) = if s.name.ends_with("_contact") && ty == VarType::Integer {
-                (Some(-1.0), Some(1.0))
-            } else if s.name.ends_with("_contact_events") {
-                event_counters.push(k);
-                (Some(0.0), None)
-            } else {
-                (None, None)
+            let declared_type = match s.role {
+                Role::Value => None,
+                Role::ContactState => Some(&CONTACT_STATE),
+                Role::EventCount => {
+                    event_counters.push(k);
+                    Some(&EVENT_COUNT)
+                }
             };
-            let sibling = |from: &str, to: &str| {
-                s.name.strip_suffix(from).and_then(|stem| {
-                    let target = format!("{stem}{to}");
-                    outputs
-                        .iter()
-                        .position(|x| x.name == target && x.kind == ValueKind::Real)
-                })
-            };
-            output_derivatives.push(match sibling("_u", "_v").or_else(|| sibling("_v", "_a")) {
+            let (min, max) = s.role.range();
+            output_derivatives.push(match s.derivative {
                 Some(j) => DerivativeSource::Output(j),
                 None => DerivativeSource::Difference,
             });
@@ -252,6 +231,8 @@ impl VariableTable {
                 start_string: None,
                 min,
                 max,
+                positive: false,
+                declared_type,
                 binding: Binding::Output(k),
             });
         }
@@ -267,8 +248,10 @@ impl VariableTable {
                 unit: "",
                 start: Some(ExcitationSource::Automatic as i32 as f64),
                 start_string: None,
-                min: Some(-1.0),
-                max: Some(2.0),
+                min: Some(f64::from(EXCITATION_SOURCE.min)),
+                max: EXCITATION_SOURCE.max.map(f64::from),
+                positive: false,
+                declared_type: Some(&EXCITATION_SOURCE),
                 binding: Binding::ExcitationSource(i),
             });
             push(Variable {
@@ -288,6 +271,8 @@ impl VariableTable {
                 start_string: Some(String::new()),
                 min: None,
                 max: None,
+                positive: false,
+                declared_type: None,
                 binding: Binding::ExcitationFile(i),
             });
         }
@@ -300,6 +285,31 @@ impl VariableTable {
         }
     }
 
+    /// Check the table as FMI 2.0 requires: unique names, legal attribute combinations
+    /// (`fmi2_cs::check_attributes`), and declared types whose range is the variable's.
+    pub fn check(&self) -> Result<(), String> {
+        let mut names: Vec<&str> = self.vars.iter().map(|v| v.name.as_str()).collect();
+        names.sort_unstable();
+        if let Some(w) = names.windows(2).find(|w| w[0] == w[1]) {
+            return Err(format!("{} is declared twice", w[0]));
+        }
+        for v in &self.vars {
+            let has_start = v.start.is_some() || v.start_string.is_some();
+            fmi2_cs::check_attributes(v.causality, v.variability, v.initial, v.ty, has_start)
+                .map_err(|e| format!("{}: {e}", v.name))?;
+            if let Some(t) = v.declared_type {
+                let range = (Some(f64::from(t.min)), t.max.map(f64::from));
+                if v.ty != VarType::Integer || (v.min, v.max) != range {
+                    return Err(format!(
+                        "{}: range differs from its type {}",
+                        v.name, t.name
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+
     /// The variable of a value reference.
     pub fn get(&self, vr: u32) -> Option<&Variable> {
         (vr as usize).checked_sub(1).and_then(|i| self.vars.get(i))
@@ -308,10 +318,6 @@ impl VariableTable {
     pub fn by_name(&self, name: &str) -> Option<&Variable> {
         self.vars.iter().find(|v| v.name == name)
     }
-}
-
-pub fn method_code(o: &SolverOptions) -> i32 {
-    o.method.code()
 }
 
 #[cfg(test)]
@@ -370,5 +376,104 @@ mod tests {
             t.output_derivatives[u.unwrap()],
             DerivativeSource::Output(vv.unwrap())
         );
+    }
+
+    fn by(t: &VariableTable, name: &str) -> Variable {
+        t.by_name(name)
+            .unwrap_or_else(|| panic!("{name} missing"))
+            .clone()
+    }
+
+    fn model(file: &str) -> Model {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../models")
+            .join(file);
+        Model::load(&path).unwrap()
+    }
+
+    #[test]
+    fn declared_attributes_of_the_benchmark() {
+        let t = VariableTable::new(&Model::benchmark());
+        t.check().unwrap();
+        // Integer switches with their declared types and ranges
+        let m = by(&t, "sol_method");
+        assert_eq!(
+            (m.ty, m.causality),
+            (VarType::Integer, Causality::Parameter)
+        );
+        assert_eq!(m.declared_type, Some(&SOLVER_METHOD));
+        assert_eq!((m.min, m.max), (Some(0.0), Some(2.0)));
+        let e = by(&t, "gr_excitation_source");
+        assert_eq!(e.declared_type, Some(&EXCITATION_SOURCE));
+        assert_eq!((e.min, e.max), (Some(-1.0), Some(2.0)));
+        assert!(by(&t, "sol_rtol").positive && by(&t, "sol_max_step").positive);
+        assert!(!by(&t, "gr_k_mean").positive);
+        // contact state and event counter
+        let c = by(&t, "gr_contact");
+        assert_eq!(
+            (c.ty, c.declared_type),
+            (VarType::Integer, Some(&CONTACT_STATE))
+        );
+        assert_eq!((c.min, c.max), (Some(-1.0), Some(1.0)));
+        let n = by(&t, "gr_contact_events");
+        assert_eq!(n.declared_type, Some(&EVENT_COUNT));
+        assert_eq!((n.min, n.max), (Some(0.0), None));
+        let Binding::Output(k) = n.binding else {
+            panic!("not an output")
+        };
+        assert_eq!(t.event_counters, vec![k]);
+        // derivative links u -> v -> a, and none elsewhere
+        let out = |name: &str| match by(&t, name).binding {
+            Binding::Output(k) => k,
+            b => panic!("{name}: {b:?}"),
+        };
+        let d = &t.output_derivatives;
+        assert_eq!(
+            d[out("hsg_panel_u")],
+            DerivativeSource::Output(out("hsg_panel_v"))
+        );
+        assert_eq!(
+            d[out("hsg_panel_v")],
+            DerivativeSource::Output(out("hsg_panel_a"))
+        );
+        assert_eq!(d[out("hsg_panel_a")], DerivativeSource::Difference);
+        assert_eq!(d[out("gr_mesh_force")], DerivativeSource::Difference);
+        // operating inputs are inputs only
+        for name in ["op_speed", "op_mesh_load"] {
+            assert_eq!(t.vars.iter().filter(|v| v.name == name).count(), 1);
+            assert_eq!(by(&t, name).causality, Causality::Input);
+        }
+    }
+
+    #[test]
+    fn torque_model_declares_each_name_once() {
+        let t = VariableTable::new(&model("torsional_rattle.json"));
+        t.check().unwrap();
+        for name in ["op_drive_torque", "op_load_torque", "op_mesh_load"] {
+            assert_eq!(
+                t.vars.iter().filter(|v| v.name == name).count(),
+                1,
+                "{name}"
+            );
+            assert_eq!(by(&t, name).causality, Causality::Input, "{name}");
+        }
+        // the initial speed of a torque-driven model is a parameter
+        assert_eq!(by(&t, "op_speed").causality, Causality::Parameter);
+        assert_eq!(by(&t, "sol_method").ty, VarType::Integer);
+    }
+
+    #[test]
+    fn every_shipped_model_has_a_valid_table() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models");
+        for f in std::fs::read_dir(dir).unwrap() {
+            let p = f.unwrap().path();
+            if p.extension().is_some_and(|e| e == "json") {
+                if let Ok(m) = Model::load(&p) {
+                    VariableTable::new(&m)
+                        .check()
+                        .unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+                }
+            }
+        }
     }
 }

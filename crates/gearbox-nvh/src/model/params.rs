@@ -2,6 +2,7 @@
 //! rules of docs/model.md section 3; variations, the CLI and the FMU all address values through them.
 
 use super::format::*;
+use crate::transient::{Input, ValueKind};
 
 /// Which value of the model file a parameter reads and writes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -57,6 +58,16 @@ pub struct Parameter {
     pub unit: &'static str,
     pub description: String,
     pub target: Target,
+    /// Real, or Integer for a choice (the solver method).
+    pub kind: ValueKind,
+    /// Inclusive range of legal values, where one is declared.
+    pub min: Option<f64>,
+    pub max: Option<f64>,
+    /// The value must be > 0 (tolerances, step sizes).
+    pub positive: bool,
+    /// The start value of this transient input: a host with inputs (the FMU) exposes the input
+    /// and not the parameter.
+    pub input: Option<Input>,
 }
 
 fn p(name: String, unit: &'static str, description: String, target: Target) -> Parameter {
@@ -65,37 +76,75 @@ fn p(name: String, unit: &'static str, description: String, target: Target) -> P
         unit,
         description,
         target,
+        kind: ValueKind::Real,
+        min: None,
+        max: None,
+        positive: false,
+        input: None,
+    }
+}
+
+impl Parameter {
+    fn input(mut self, input: Input) -> Parameter {
+        self.input = Some(input);
+        self
+    }
+
+    fn integer(mut self, min: i32, max: i32) -> Parameter {
+        self.kind = ValueKind::Integer;
+        self.min = Some(f64::from(min));
+        self.max = Some(f64::from(max));
+        self
+    }
+
+    fn positive(mut self) -> Parameter {
+        self.positive = true;
+        self
     }
 }
 
 /// Every parameter of the model, in a stable order.
 pub fn parameters(model: &ModelFile) -> Vec<Parameter> {
     let mut out = Vec::new();
-    out.push(p(
+    let speed = p(
         "op_speed".into(),
         "rpm",
         "pinion speed".into(),
         Target::Speed,
-    ));
-    out.push(p(
-        "op_mesh_load".into(),
-        "N",
-        "static mesh force F0 along the line of action".into(),
-        Target::MeshLoad,
-    ));
+    );
+    // Prescribed speed: the input op_speed; torque-driven: the initial speed, a parameter.
+    out.push(match model.operating.drive {
+        Drive::Speed => speed.input(Input::Speed),
+        Drive::Torque => speed,
+    });
+    out.push(
+        p(
+            "op_mesh_load".into(),
+            "N",
+            "static mesh force F0 along the line of action".into(),
+            Target::MeshLoad,
+        )
+        .input(Input::MeshLoad),
+    );
     if model.operating.drive == Drive::Torque {
-        out.push(p(
-            "op_drive_torque".into(),
-            "N.m",
-            "driving torque on the pinion".into(),
-            Target::DriveTorque,
-        ));
-        out.push(p(
-            "op_load_torque".into(),
-            "N.m",
-            "load torque on the gear".into(),
-            Target::LoadTorque,
-        ));
+        out.push(
+            p(
+                "op_drive_torque".into(),
+                "N.m",
+                "driving torque on the pinion".into(),
+                Target::DriveTorque,
+            )
+            .input(Input::DriveTorque),
+        );
+        out.push(
+            p(
+                "op_load_torque".into(),
+                "N.m",
+                "load torque on the gear".into(),
+                Target::LoadTorque,
+            )
+            .input(Input::LoadTorque),
+        );
     }
     solver_parameters(&mut out);
     for (i, c) in model.coordinates.iter().enumerate() {
@@ -177,31 +226,43 @@ pub fn parameters(model: &ModelFile) -> Vec<Parameter> {
 }
 
 fn solver_parameters(out: &mut Vec<Parameter>) {
-    out.push(p(
-        "sol_method".into(),
-        "1",
-        "transient method: 0 explicit DOP853, 1 implicit TR-BDF2, 2 exponential (linear models)"
-            .into(),
-        Target::SolverMethod,
-    ));
-    out.push(p(
-        "sol_rtol".into(),
-        "1",
-        "relative tolerance of the transient solver".into(),
-        Target::SolverRtol,
-    ));
-    out.push(p(
-        "sol_atol".into(),
-        "m",
-        "absolute tolerance of the transient solver".into(),
-        Target::SolverAtol,
-    ));
-    out.push(p(
-        "sol_max_step".into(),
-        "s",
-        "largest internal step of the transient solver".into(),
-        Target::SolverMaxStep,
-    ));
+    out.push(
+        p(
+            "sol_method".into(),
+            "1",
+            "transient method: 0 explicit DOP853, 1 implicit TR-BDF2, 2 exponential (linear models)"
+                .into(),
+            Target::SolverMethod,
+        )
+        .integer(0, 2),
+    );
+    out.push(
+        p(
+            "sol_rtol".into(),
+            "1",
+            "relative tolerance of the transient solver".into(),
+            Target::SolverRtol,
+        )
+        .positive(),
+    );
+    out.push(
+        p(
+            "sol_atol".into(),
+            "m",
+            "absolute tolerance of the transient solver".into(),
+            Target::SolverAtol,
+        )
+        .positive(),
+    );
+    out.push(
+        p(
+            "sol_max_step".into(),
+            "s",
+            "largest internal step of the transient solver".into(),
+            Target::SolverMaxStep,
+        )
+        .positive(),
+    );
 }
 
 fn stiffness_unit(model: &ModelFile, coord: &str) -> &'static str {

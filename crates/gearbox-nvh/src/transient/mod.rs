@@ -59,6 +59,28 @@ pub enum ValueKind {
     Integer,
 }
 
+/// What a variable's value stands for, where more than a plain value (hosts derive ranges,
+/// declared types and event logging from it).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Role {
+    Value,
+    /// Integer contact state of a mesh: 1 drive flank, 0 free flight, -1 back flank.
+    ContactState,
+    /// Integer count of contact changes since the start (>= 0).
+    EventCount,
+}
+
+impl Role {
+    /// Inclusive range of the values.
+    pub fn range(self) -> (Option<f64>, Option<f64>) {
+        match self {
+            Role::Value => (None, None),
+            Role::ContactState => (Some(-1.0), Some(1.0)),
+            Role::EventCount => (Some(0.0), None),
+        }
+    }
+}
+
 /// Description of one input or output variable, named by docs/model.md section 3.
 #[derive(Debug, Clone, PartialEq)]
 pub struct VariableSpec {
@@ -66,6 +88,10 @@ pub struct VariableSpec {
     pub unit: &'static str,
     pub description: String,
     pub kind: ValueKind,
+    pub role: Role,
+    /// Index (in `output_specs`) of the output that is exactly this output's first time
+    /// derivative (`_u` -> `_v`, `_v` -> `_a`).
+    pub derivative: Option<usize>,
 }
 
 /// An input together with its FMI-facing description and start value.
@@ -324,6 +350,9 @@ impl Simulator {
                 ua,
                 &format!("acceleration of {}", c.name),
             ));
+            let k = v.len();
+            v[k - 3].derivative = Some(k - 2);
+            v[k - 2].derivative = Some(k - 1);
         }
         for m in &spec.meshes {
             v.push(real(
@@ -344,10 +373,12 @@ impl Simulator {
             v.push(integer(
                 &format!("{}_contact", m.name),
                 "1 drive flank, 0 free flight, -1 back flank",
+                Role::ContactState,
             ));
             v.push(integer(
                 &format!("{}_contact_events", m.name),
                 "contact changes since the start",
+                Role::EventCount,
             ));
         }
         for b in &spec.bearings {
@@ -1387,14 +1418,18 @@ fn real(name: &str, unit: &'static str, description: &str) -> VariableSpec {
         unit,
         description: description.into(),
         kind: ValueKind::Real,
+        role: Role::Value,
+        derivative: None,
     }
 }
 
-fn integer(name: &str, description: &str) -> VariableSpec {
+fn integer(name: &str, description: &str, role: Role) -> VariableSpec {
     VariableSpec {
         name: name.into(),
         unit: "",
         description: description.into(),
         kind: ValueKind::Integer,
+        role,
+        derivative: None,
     }
 }
