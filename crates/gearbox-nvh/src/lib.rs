@@ -10,6 +10,7 @@
 
 pub mod analysis;
 pub mod benchmark;
+pub mod codec;
 pub mod excitation;
 pub mod linalg;
 pub mod model;

@@ -25,12 +25,12 @@ pub mod state_io;
 pub mod stepped;
 pub mod system;
 
+use crate::codec::{self, Codec, Reader, Visitor, Writer};
 use crate::model::format::{Drive, SolverMethod};
 use crate::model::Model;
 use acoustic::Acoustics;
 use integrator::exponential::{self, Exponential};
 use integrator::{Attempt, Controller, Stepper};
-use state_io::{Reader, Writer};
 use std::fmt;
 use system::{System, D_MESH, D_STRUCT, W_EXT, W_PARAM, W_TE};
 
@@ -1243,58 +1243,18 @@ impl Simulator {
         None
     }
 
-    /// Versioned byte form of the complete state.
+    /// Versioned byte form of the complete state (header, then [`Simulator::visit_fields`]).
     pub fn to_bytes(&self) -> Vec<u8> {
         let mut w = Writer::default();
-        w.buf.extend_from_slice(state_io::MAGIC);
-        w.buf.extend_from_slice(&state_io::VERSION.to_le_bytes());
-        w.u64(fingerprint(&self.model));
-        w.u64(self.options.method.code() as u64);
-        w.f64(self.options.rtol);
-        w.f64(self.options.atol);
-        w.f64(self.options.max_step);
-        w.f64(self.t);
-        w.f64s(&self.y);
-        w.f64s(self.stepper.f0());
-        w.u64(u64::from(self.f0_valid));
-        w.i8s(&self.sys.mode);
-        let clipped: Vec<i8> = self.sys.clipped.iter().map(|&c| i8::from(c)).collect();
-        w.i8s(&clipped);
-        let sliding: Vec<i8> = self.sys.sliding.iter().map(|&c| i8::from(c)).collect();
-        w.i8s(&sliding);
-        w.f64s(&self.roots_prev);
-        let inp = &self.sys.inputs;
-        let signals = [inp.speed, inp.mesh_load, inp.drive_torque, inp.load_torque];
-        for s in signals.iter().chain(&inp.te_ext).chain(&inp.km_ext) {
-            w.f64s(&[s.v, s.d1, s.d2, s.t0]);
-        }
-        w.f64(self.h_next);
-        w.f64(self.ctrl.err_old);
-        for &c in &self.contact_events {
-            w.u64(c);
-        }
-        w.f64(self.e0);
-        w.f64(self.energy_jumps);
-        w.u64(self.stats.steps);
-        w.u64(self.stats.rejected);
-        w.u64(self.stats.events);
-        match self.last_event {
-            Some((t, i)) => {
-                w.u64(1);
-                w.f64(t);
-                w.u64(i as u64);
-            }
-            None => w.u64(0),
-        }
-        w.u64(u64::from(self.stalled));
-        w.f64(self.theta_anchor);
-        w.f64(self.expo.as_ref().map_or(f64::NAN, |e| e.step_length()));
-        self.acoustics.write(&mut w);
+        let mut head = StateHeader::of(self);
+        // Writing into a Vec cannot fail; the field list needs `&mut`, so it visits a copy.
+        let _ = head.visit(&mut w);
+        let _ = self.clone().visit_fields(&mut w);
         w.buf
     }
 
-    /// Restore a state written by `to_bytes` for the same model (solver options included).
-    /// On error nothing changes.
+    /// Restore a state written by `to_bytes` for the same model, parameters and mesh
+    /// excitations (solver options included). On error nothing changes.
     pub fn restore_bytes(&mut self, bytes: &[u8]) -> Result<(), SimError> {
         let restored = self
             .read_state(bytes)
@@ -1305,111 +1265,165 @@ impl Simulator {
 
     fn read_state(&self, bytes: &[u8]) -> Result<Simulator, String> {
         let mut r = Reader::new(bytes);
-        if r.take(4)? != state_io::MAGIC {
-            return Err("not a GearboxNVH state".into());
-        }
-        let v = r.take(2)?;
-        let version = u16::from_le_bytes([v[0], v[1]]);
-        if version != state_io::VERSION {
-            return Err(format!(
-                "state format version {version}, this build reads {}",
-                state_io::VERSION
-            ));
-        }
-        if r.u64()? != fingerprint(&self.model) {
-            return Err("the state belongs to a different model or parameter set".into());
-        }
-        let code = r.u64()?;
-        let method = i64::try_from(code)
-            .ok()
-            .and_then(Method::from_code)
-            .ok_or_else(|| format!("unknown method code {code}"))?;
-        let options = SolverOptions {
-            method,
-            rtol: r.f64()?,
-            atol: r.f64()?,
-            max_step: r.f64()?,
-        };
+        let mut head = StateHeader::default();
+        head.visit(&mut r)?;
+        let options = head.options()?;
         let mut s = if options == self.options {
             self.clone()
         } else {
+            // A fresh simulator has the model file's excitation: a state of one with other mesh
+            // excitations fails the fingerprint check below instead of continuing wrongly.
             Simulator::new(&self.model, &options).map_err(|e| e.reason)?
         };
-        s.t = r.f64()?;
-        r.f64s_into(&mut s.y, "state vector")?;
-        r.f64s_into(s.stepper.f0_mut(), "derivative")?;
-        s.f0_valid = r.u64()? == 1;
-        r.i8s_into(&mut s.sys.mode, "contact modes")?;
-        let mut clipped = vec![0i8; s.sys.clipped.len()];
-        r.i8s_into(&mut clipped, "clip states")?;
-        for (c, &v) in s.sys.clipped.iter_mut().zip(&clipped) {
-            *c = v != 0;
+        if head.fingerprint != s.fingerprint() {
+            return Err(
+                "the state belongs to a different model, parameter set or mesh excitation".into(),
+            );
         }
-        r.i8s_into(&mut clipped, "sliding states")?;
-        for (c, &v) in s.sys.sliding.iter_mut().zip(&clipped) {
-            *c = v != 0;
-        }
-        r.f64s_into(&mut s.roots_prev, "root values")?;
-        let mut sig = [0.0; 4];
-        let inp = &mut s.sys.inputs;
-        let fixed = [
-            &mut inp.speed,
-            &mut inp.mesh_load,
-            &mut inp.drive_torque,
-            &mut inp.load_torque,
-        ];
-        for x in fixed
-            .into_iter()
-            .chain(inp.te_ext.iter_mut())
-            .chain(inp.km_ext.iter_mut())
-        {
-            r.f64s_into(&mut sig, "input")?;
-            *x = inputs::Signal {
-                v: sig[0],
-                d1: sig[1],
-                d2: sig[2],
-                t0: sig[3],
-            };
-        }
-        s.h_next = r.f64()?;
-        s.ctrl.err_old = r.f64()?;
-        for c in s.contact_events.iter_mut() {
-            *c = r.u64()?;
-        }
-        s.e0 = r.f64()?;
-        s.energy_jumps = r.f64()?;
-        s.stats = Stats {
-            steps: r.u64()?,
-            rejected: r.u64()?,
-            events: r.u64()?,
-        };
-        s.last_event = match r.u64()? {
-            0 => None,
-            _ => Some((r.f64()?, r.u64()? as usize)),
-        };
-        s.stalled = r.u64()? as u32;
-        s.theta_anchor = r.f64()?;
-        let h = r.f64()?;
-        if let Some(e) = s.expo.as_mut() {
-            if h > 0.0 && h.is_finite() {
-                e.set_step_length(h);
-            }
-        }
-        s.acoustics.read(&mut r)?;
+        s.visit_fields(&mut r)?;
         if !r.finished() {
             return Err("trailing bytes after the state".into());
         }
         s.fill_outputs();
         Ok(s)
     }
+
+    /// The field list of the state after the header: one list for writing and reading.
+    fn visit_fields<V: Visitor>(&mut self, v: &mut V) -> Result<(), String> {
+        self.t.visit(v)?;
+        codec::fixed(v, &mut self.y, "state vector")?;
+        codec::fixed(v, self.stepper.f0_mut(), "derivative")?;
+        self.f0_valid.visit(v)?;
+        codec::fixed(v, &mut self.sys.mode, "contact modes")?;
+        codec::fixed(v, &mut self.sys.clipped, "clip states")?;
+        codec::fixed(v, &mut self.sys.sliding, "sliding states")?;
+        codec::fixed(v, &mut self.roots_prev, "root values")?;
+        let inp = &mut self.sys.inputs;
+        for s in [
+            &mut inp.speed,
+            &mut inp.mesh_load,
+            &mut inp.drive_torque,
+            &mut inp.load_torque,
+        ] {
+            s.visit(v)?;
+        }
+        codec::fixed(v, &mut inp.te_ext, "te_ext inputs")?;
+        codec::fixed(v, &mut inp.km_ext, "km_ext inputs")?;
+        self.h_next.visit(v)?;
+        self.ctrl.err_old.visit(v)?;
+        codec::fixed(v, &mut self.contact_events, "contact counters")?;
+        self.e0.visit(v)?;
+        self.energy_jumps.visit(v)?;
+        self.stats.steps.visit(v)?;
+        self.stats.rejected.visit(v)?;
+        self.stats.events.visit(v)?;
+        self.last_event.visit(v)?;
+        self.stalled.visit(v)?;
+        self.theta_anchor.visit(v)?;
+        let mut h = self.expo.as_ref().map_or(f64::NAN, |e| e.step_length());
+        h.visit(v)?;
+        if let Some(e) = self.expo.as_mut() {
+            if h > 0.0 && h.is_finite() {
+                e.set_step_length(h);
+            }
+        }
+        let acoustics = &mut self.acoustics;
+        v.part(&mut |p| match p {
+            codec::Part::Write(w) => {
+                acoustics.write(w);
+                Ok(())
+            }
+            codec::Part::Read(r) => acoustics.read(r),
+        })
+    }
+
+    /// Identifies what a state depends on besides its own fields: the model with all its values
+    /// and the excitation of every mesh (descriptor tables included).
+    fn fingerprint(&self) -> u64 {
+        use sha2::{Digest, Sha256};
+        let mut h = Sha256::new();
+        h.update(serde_json::to_string(self.model.spec()).unwrap_or_default());
+        for m in &self.sys.meshes {
+            // Debug writes every number in its shortest round-trip form.
+            h.update(format!(
+                "{:?}|{}|{:?}",
+                m.exc,
+                m.km_external,
+                m.c_m.to_bits()
+            ));
+        }
+        let d = h.finalize();
+        u64::from_le_bytes([d[0], d[1], d[2], d[3], d[4], d[5], d[6], d[7]])
+    }
+
+    /// The value, derivatives and start time of an input as last set (`None`: the model has
+    /// no such input). Hosts report inputs from here; the simulator is their only owner.
+    pub fn input_signal(&self, input: Input) -> Option<inputs::Signal> {
+        self.signal(input).copied()
+    }
 }
 
-/// Identifies the model (all values) a state belongs to.
-fn fingerprint(model: &Model) -> u64 {
-    use sha2::{Digest, Sha256};
-    let text = serde_json::to_string(model.spec()).unwrap_or_default();
-    let d = Sha256::digest(text.as_bytes());
-    u64::from_le_bytes([d[0], d[1], d[2], d[3], d[4], d[5], d[6], d[7]])
+/// What a state starts with: the format, the fingerprint and the solver options.
+#[derive(Debug, Default)]
+struct StateHeader {
+    fingerprint: u64,
+    method: u64,
+    rtol: f64,
+    atol: f64,
+    max_step: f64,
+}
+
+impl StateHeader {
+    fn of(s: &Simulator) -> StateHeader {
+        StateHeader {
+            fingerprint: s.fingerprint(),
+            method: s.options.method.code() as u64,
+            rtol: s.options.rtol,
+            atol: s.options.atol,
+            max_step: s.options.max_step,
+        }
+    }
+
+    fn options(&self) -> Result<SolverOptions, String> {
+        let method = i64::try_from(self.method)
+            .ok()
+            .and_then(Method::from_code)
+            .ok_or_else(|| format!("unknown method code {}", self.method))?;
+        Ok(SolverOptions {
+            method,
+            rtol: self.rtol,
+            atol: self.atol,
+            max_step: self.max_step,
+        })
+    }
+}
+
+impl Codec for StateHeader {
+    fn visit<V: Visitor>(&mut self, v: &mut V) -> Result<(), String> {
+        codec::tag(v, state_io::MAGIC, "a GearboxNVH state")?;
+        let mut version = state_io::VERSION;
+        version.visit(v)?;
+        if version != state_io::VERSION {
+            return Err(format!(
+                "state format version {version}, this build reads {}",
+                state_io::VERSION
+            ));
+        }
+        self.fingerprint.visit(v)?;
+        self.method.visit(v)?;
+        self.rtol.visit(v)?;
+        self.atol.visit(v)?;
+        self.max_step.visit(v)
+    }
+}
+
+impl Codec for inputs::Signal {
+    fn visit<V: Visitor>(&mut self, v: &mut V) -> Result<(), String> {
+        self.v.visit(v)?;
+        self.d1.visit(v)?;
+        self.d2.visit(v)?;
+        self.t0.visit(v)
+    }
 }
 
 fn real(name: &str, unit: &'static str, description: &str) -> VariableSpec {
