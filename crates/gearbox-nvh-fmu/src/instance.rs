@@ -27,9 +27,12 @@ use crate::uri;
 use crate::variables::{
     Binding, Causality, DerivativeSource, ExcitationSource, VarType, VariableTable,
 };
+use gearbox_nvh::codec::{self, Codec, Part, Reader, Visitor, Writer};
+use gearbox_nvh::excitation::descriptor::Level;
 use gearbox_nvh::excitation::{Descriptor, Excitation, MeshExcitation};
 use gearbox_nvh::model::params::{self, Target};
 use gearbox_nvh::model::{Model, ModelFile};
+use gearbox_nvh::transient::inputs::Signal;
 use gearbox_nvh::transient::{Simulator, SolverOptions};
 use std::ffi::{c_char, CString};
 use std::path::{Path, PathBuf};
@@ -51,11 +54,10 @@ pub struct Dynamic {
     rtol_set_by_master: bool,
     start_time: f64,
     stop_time: Option<f64>,
-    inputs: Vec<f64>,
-    /// First and second time derivatives of each input.
-    input_derivatives: Vec<[f64; 2]>,
-    sim: Option<Simulator>,
-    /// Parameters or solver options changed since `sim` was built.
+    /// The transient simulator, the only owner of the input values. While `dirty` it only
+    /// holds the inputs: it is rebuilt (inputs carried over) before it is used.
+    sim: Simulator,
+    /// Parameters changed since `sim` was built.
     dirty: bool,
     last_successful_time: f64,
     last_step_status: Status,
@@ -67,6 +69,9 @@ pub struct Dynamic {
     exc_source: Vec<i32>,
     /// Per mesh: `<mesh>_excitation_file`.
     exc_file: Vec<String>,
+    /// Per mesh: the descriptor `sim` was built with (what it was read from, the table), so
+    /// restoring an FMU state never reads a file.
+    descriptors: Vec<StoredDescriptor>,
 }
 
 /// Where the excitation of the meshes comes from, fixed at instantiation.
@@ -183,7 +188,10 @@ impl Instance {
             );
             return Err((sink, msg));
         }
-        let d = Self::initial(&base, &table);
+        let d = match Self::initial(&base, &table) {
+            Ok(d) => d,
+            Err(e) => return Err((sink, e.message)),
+        };
         Ok(Instance {
             name: name.to_string(),
             guid: own,
@@ -201,29 +209,35 @@ impl Instance {
         })
     }
 
-    fn initial(base: &Model, table: &VariableTable) -> Dynamic {
-        let inputs: Vec<f64> = Simulator::input_specs(base)
-            .iter()
-            .map(|s| s.start)
-            .collect();
-        Dynamic {
+    /// The state after instantiation; its simulator holds the inputs' start values.
+    fn initial(base: &Model, table: &VariableTable) -> FmiResult<Dynamic> {
+        let n_mesh = base.spec().meshes.len();
+        Ok(Dynamic {
             state: State::Instantiated,
             spec: base.spec().clone(),
             rtol_set_by_master: false,
             start_time: 0.0,
             stop_time: None,
-            input_derivatives: vec![[0.0; 2]; inputs.len()],
-            inputs,
-            sim: None,
+            sim: Self::input_holder(base)?,
             dirty: true,
             last_successful_time: 0.0,
             last_step_status: Status::Ok,
             terminated: false,
             prev_outputs: vec![0.0; table.n_outputs],
             last_h: 0.0,
-            exc_source: vec![ExcitationSource::Automatic as i32; base.spec().meshes.len()],
-            exc_file: vec![String::new(); base.spec().meshes.len()],
-        }
+            exc_source: vec![ExcitationSource::Automatic as i32; n_mesh],
+            exc_file: vec![String::new(); n_mesh],
+            descriptors: vec![StoredDescriptor::default(); n_mesh],
+        })
+    }
+
+    /// A simulator of the model file that holds the inputs until the real one is built (the
+    /// explicit method when the model's own cannot start; errors are reported when the real
+    /// one is built).
+    fn input_holder(base: &Model) -> FmiResult<Simulator> {
+        Simulator::new(base, &solver_options(base))
+            .or_else(|_| Simulator::new(base, &SolverOptions::default()))
+            .map_err(|e| error(format!("cannot start the transient solver: {e}")))
     }
 
     pub fn name(&self) -> &str {
@@ -321,10 +335,8 @@ impl Instance {
     pub fn exit_initialization_mode(&mut self) -> FmiResult {
         self.ensure_sim()?;
         // Inputs set before now (a mesh load, a streamed TE) define the static start state.
-        if let Some(sim) = self.d.sim.as_mut() {
-            sim.start_from_static_state();
-            self.d.prev_outputs.copy_from_slice(sim.outputs());
-        }
+        self.d.sim.start_from_static_state();
+        self.d.prev_outputs.copy_from_slice(self.d.sim.outputs());
         self.d.state = State::StepComplete;
         self.d.last_successful_time = self.d.start_time;
         Ok(Status::Ok)
@@ -336,18 +348,64 @@ impl Instance {
     }
 
     pub fn reset(&mut self) -> FmiResult {
-        self.d = Self::initial(&self.base, &self.table);
+        self.d = Self::initial(&self.base, &self.table)?;
         Ok(Status::Ok)
     }
 
-    /// The excitation mesh `mesh` of `model` runs with, from the source and file parameters:
-    /// `None` keeps the model file's Fourier series.
-    fn mesh_excitation(
+    /// The descriptor of each mesh from the source and file parameters: the named file (read
+    /// now), else the packaged one (first mesh); `None` where the source needs none or there is
+    /// none. Each comes with what it was read from, for messages.
+    fn read_descriptors(
         &self,
+        exc_source: &[i32],
+        exc_file: &[String],
+    ) -> FmiResult<Vec<StoredDescriptor>> {
+        let mut out = Vec::with_capacity(exc_source.len());
+        for (mesh, m) in self.base.spec().meshes.iter().enumerate() {
+            let param = |s: &str| format!("{}_excitation_{s}", m.name);
+            let source = ExcitationSource::from_code(exc_source[mesh]).ok_or_else(|| {
+                error(format!(
+                    "{} = {} is not -1, 0, 1 or 2",
+                    param("source"),
+                    exc_source[mesh]
+                ))
+            })?;
+            let file = &exc_file[mesh];
+            out.push(StoredDescriptor(match source {
+                ExcitationSource::Fourier | ExcitationSource::Streamed => None,
+                _ if !file.is_empty() => {
+                    let p = Path::new(file);
+                    let path = match (&self.exc.resources, p.is_relative()) {
+                        (Some(r), true) => r.join(p),
+                        _ => p.to_path_buf(),
+                    };
+                    let d = Descriptor::load(&path).map_err(|e| {
+                        error(format!(
+                            "{} = {file:?} ({}): {e}",
+                            param("file"),
+                            path.display()
+                        ))
+                    })?;
+                    Some((format!("{} = {file:?}", param("file")), d))
+                }
+                _ => match (&self.exc.packaged, mesh) {
+                    (Some((f, d)), 0) => {
+                        Some((format!("the packaged descriptor resources/{f}"), d.clone()))
+                    }
+                    _ => None,
+                },
+            }));
+        }
+        Ok(out)
+    }
+
+    /// The excitation mesh `mesh` of `model` runs with: `None` keeps the model file's Fourier
+    /// series. Reads no file (the descriptor was read before).
+    fn mesh_excitation(
         model: &Model,
         mesh: usize,
         source: i32,
-        file: &str,
+        descriptor: Option<&(String, Descriptor)>,
     ) -> FmiResult<Option<Excitation>> {
         let m = &model.spec().meshes[mesh];
         let param = |s: &str| format!("{}_excitation_{s}", m.name);
@@ -357,62 +415,32 @@ impl Instance {
                 param("source")
             ))
         })?;
-        if source == ExcitationSource::Fourier {
-            return Ok(None);
-        }
-        if source == ExcitationSource::Streamed {
-            let mut e = Excitation::from_mesh(m);
-            e.source = MeshExcitation::Streamed;
-            return Ok(Some(e));
-        }
-        // the descriptor: the named file, else the packaged one (first mesh)
-        let descriptor: Option<(String, std::borrow::Cow<Descriptor>)> = if !file.is_empty() {
-            let p = Path::new(file);
-            let path = match (&self.exc.resources, p.is_relative()) {
-                (Some(r), true) => r.join(p),
-                _ => p.to_path_buf(),
-            };
-            let d = Descriptor::load(&path).map_err(|e| {
-                error(format!(
-                    "{} = {file:?} ({}): {e}",
-                    param("file"),
-                    path.display()
-                ))
-            })?;
-            Some((
-                format!("{} = {file:?}", param("file")),
-                std::borrow::Cow::Owned(d),
-            ))
-        } else {
-            match (&self.exc.packaged, mesh) {
-                (Some((f, d)), 0) => Some((
-                    format!("the packaged descriptor resources/{f}"),
-                    std::borrow::Cow::Borrowed(d),
-                )),
-                _ => None,
+        match (source, descriptor) {
+            (ExcitationSource::Fourier, _) => Ok(None),
+            (ExcitationSource::Streamed, _) => {
+                let mut e = Excitation::from_mesh(m);
+                e.source = MeshExcitation::Streamed;
+                Ok(Some(e))
             }
-        };
-        match descriptor {
-            Some((what, d)) => Excitation::from_descriptor(m, &d)
+            (_, Some((what, d))) => Excitation::from_descriptor(m, d)
                 .map(Some)
                 .map_err(|e| error(format!("{what}: {e}"))),
-            None if source == ExcitationSource::Table => Err(error(format!(
+            (ExcitationSource::Table, None) => Err(error(format!(
                 "{} = 1 (descriptor table) but there is no descriptor: {} is empty and the FMU has no packaged descriptor{}",
                 param("source"),
                 param("file"),
                 if mesh == 0 { "" } else { " for this mesh" }
             ))),
-            None => Ok(None),
+            (_, None) => Ok(None),
         }
     }
 
-    /// A simulator for `spec` with the instance's excitation settings, at the start time.
+    /// A simulator for `spec` with the given excitation settings, at the start time.
     fn build_sim(
-        &self,
         spec: &ModelFile,
         start_time: f64,
         exc_source: &[i32],
-        exc_file: &[String],
+        descriptors: &[StoredDescriptor],
     ) -> FmiResult<Simulator> {
         let model = Model::new(spec.clone(), &spec.name)
             .map_err(|e| error(format!("the parameters do not form a valid model: {e}")))?;
@@ -421,7 +449,9 @@ impl Instance {
             .map_err(|e| error(format!("cannot start the transient solver: {e}")))?;
         sim.set_time(start_time);
         for k in 0..spec.meshes.len() {
-            if let Some(e) = self.mesh_excitation(&model, k, exc_source[k], &exc_file[k])? {
+            if let Some(e) =
+                Self::mesh_excitation(&model, k, exc_source[k], descriptors[k].0.as_ref())?
+            {
                 sim.set_mesh_excitation(k, &e)
                     .map_err(|e| error(format!("cannot use the excitation: {e}")))?;
             }
@@ -429,28 +459,36 @@ impl Instance {
         Ok(sim)
     }
 
-    /// Build the simulator from the current parameters if they changed.
-    fn ensure_sim(&mut self) -> FmiResult<()> {
-        if self.d.sim.is_some() && !self.d.dirty {
-            return Ok(());
-        }
-        let mut sim = self.build_sim(
-            &self.d.spec,
-            self.d.start_time,
-            &self.d.exc_source,
-            &self.d.exc_file,
-        )?;
-        let model = sim.model().clone();
-        for (i, s) in Simulator::input_specs(&model).iter().enumerate() {
-            sim.set_input(s.input, self.d.inputs[i]);
-            for (o, &dv) in self.d.input_derivatives[i].iter().enumerate() {
+    /// Set the inputs of `to` to `sigs` (values and derivatives as last set, in the order of
+    /// the inputs).
+    fn apply_signals(&self, to: &mut Simulator, sigs: &[Signal]) {
+        for (s, sig) in Simulator::input_specs(&self.base).iter().zip(sigs) {
+            to.set_input(s.input, sig.v);
+            for (order, dv) in [(1, sig.d1), (2, sig.d2)] {
                 if dv != 0.0 {
-                    sim.set_input_derivative(s.input, o as u32 + 1, dv);
+                    to.set_input_derivative(s.input, order, dv);
                 }
             }
         }
+    }
+
+    /// Build the simulator from the current parameters if they changed (reads the descriptor
+    /// files); the inputs move over from the previous one.
+    fn ensure_sim(&mut self) -> FmiResult<()> {
+        if !self.d.dirty {
+            return Ok(());
+        }
+        let descriptors = self.read_descriptors(&self.d.exc_source, &self.d.exc_file)?;
+        let mut sim = Self::build_sim(
+            &self.d.spec,
+            self.d.start_time,
+            &self.d.exc_source,
+            &descriptors,
+        )?;
+        self.apply_signals(&mut sim, &self.input_signals(&self.d.sim));
         self.d.prev_outputs.copy_from_slice(sim.outputs());
-        self.d.sim = Some(sim);
+        self.d.sim = sim;
+        self.d.descriptors = descriptors;
         self.d.dirty = false;
         Ok(())
     }
@@ -477,17 +515,17 @@ impl Instance {
         let binding = self.table.vars[i].binding;
         Ok(match binding {
             Binding::Param(t) => params::get(&self.d.spec, t),
-            Binding::Input(k, _) => self.d.inputs[k],
+            Binding::Input(_, input) => self.d.sim.input_signal(input).map_or(f64::NAN, |s| s.v),
             Binding::ExcitationSource(m) => f64::from(self.d.exc_source[m]),
             Binding::ExcitationFile(_) => return Err(error("a String variable has no number")),
             Binding::Output(k) => {
                 if self.d.state == State::InitializationMode {
                     self.ensure_sim()?;
                 }
-                match &self.d.sim {
-                    Some(s) => s.outputs()[k],
-                    None => return Err(error("outputs are not available before initialization")),
+                if self.d.dirty {
+                    return Err(error("outputs are not available before initialization"));
                 }
+                self.d.sim.outputs()[k]
             }
         })
     }
@@ -606,17 +644,9 @@ impl Instance {
                 params::set(&mut self.d.spec, t, v);
                 self.d.dirty = true;
             }
-            Binding::Input(k, input) => {
-                // A new input value starts a new interpolation segment: its derivatives are
-                // cleared until the master sets them again (fmi2SetRealInputDerivatives).
-                self.d.inputs[k] = v;
-                self.d.input_derivatives[k] = [0.0; 2];
-                if !self.d.dirty {
-                    if let Some(s) = self.d.sim.as_mut() {
-                        s.set_input(input, v);
-                    }
-                }
-            }
+            // A new input value starts a new interpolation segment: its derivatives are
+            // cleared until the master sets them again (fmi2SetRealInputDerivatives).
+            Binding::Input(_, input) => self.d.sim.set_input(input, v),
             Binding::ExcitationSource(m) => {
                 self.d.exc_source[m] = v as i32;
                 self.d.dirty = true;
@@ -687,16 +717,16 @@ impl Instance {
 
     // ----- derivatives ---------------------------------------------------------------------
 
-    /// Check one input-derivative entry; returns (input index, input).
+    /// Check one input-derivative entry; returns the input.
     fn input_derivative_target(
         &self,
         vr: u32,
         order: i32,
         value: f64,
-    ) -> FmiResult<(usize, gearbox_nvh::transient::Input)> {
+    ) -> FmiResult<gearbox_nvh::transient::Input> {
         let i = self.var(vr, VarType::Real)?;
         let var = &self.table.vars[i];
-        let Binding::Input(j, input) = var.binding else {
+        let Binding::Input(_, input) = var.binding else {
             return Err(error(format!(
                 "{} (value reference {vr}) is not an input; derivatives can only be set for inputs",
                 var.name
@@ -714,7 +744,7 @@ impl Instance {
                 var.name
             )));
         }
-        Ok((j, input))
+        Ok(input)
     }
 
     /// All entries are checked first, then all are applied (no partial effect, no allocation).
@@ -728,14 +758,10 @@ impl Instance {
             self.input_derivative_target(vr[k], order[k], values[k])?;
         }
         for k in 0..vr.len() {
-            let (j, input) = self.input_derivative_target(vr[k], order[k], values[k])?;
-            let (o, v) = (order[k], values[k]);
-            self.d.input_derivatives[j][o as usize - 1] = v;
-            if !self.d.dirty {
-                if let Some(s) = self.d.sim.as_mut() {
-                    s.set_input_derivative(input, o as u32, v);
-                }
-            }
+            let input = self.input_derivative_target(vr[k], order[k], values[k])?;
+            self.d
+                .sim
+                .set_input_derivative(input, order[k] as u32, values[k]);
         }
         Ok(Status::Ok)
     }
@@ -761,9 +787,10 @@ impl Instance {
                     var.name, order[k]
                 )));
             }
-            let Some(sim) = &self.d.sim else {
+            if self.d.dirty {
                 return Err(error("no simulation yet"));
-            };
+            }
+            let sim = &self.d.sim;
             let y = sim.outputs();
             out[k] = match sim.output_derivative(j, order[k] as u32) {
                 Some(d) => d,
@@ -789,9 +816,10 @@ impl Instance {
 
     /// Simulation time of the instance.
     pub fn time(&self) -> f64 {
-        match &self.d.sim {
-            Some(s) => s.time(),
-            None => self.d.start_time,
+        if self.d.dirty {
+            self.d.start_time
+        } else {
+            self.d.sim.time()
         }
     }
 
@@ -823,9 +851,7 @@ impl Instance {
                 )));
             }
         }
-        let Some(sim) = self.d.sim.as_mut() else {
-            return Err(error("no simulator"));
-        };
+        let sim = &mut self.d.sim;
         self.d.prev_outputs.copy_from_slice(sim.outputs());
         let result = sim.advance_to(t_end);
         self.d.last_h = h;
@@ -855,8 +881,7 @@ impl Instance {
     }
 
     fn log_events(&self, t0: f64, t1: f64) {
-        let Some(sim) = &self.d.sim else { return };
-        let y = sim.outputs();
+        let y = self.d.sim.outputs();
         for &k in &self.table.event_counters {
             let n = y[k] - self.d.prev_outputs[k];
             if n > 0.0 {
@@ -960,217 +985,276 @@ impl Instance {
         }
     }
 
-    /// The versioned byte form of a snapshot (never raw memory).
+    /// The versioned byte form of a snapshot (never raw memory): [`Instance::visit_dynamic`].
     fn serialize(&self, s: &Dynamic) -> Vec<u8> {
-        let mut w = Bytes(Vec::with_capacity(256));
-        w.0.extend_from_slice(STATE_MAGIC);
-        w.u32(STATE_VERSION);
-        w.str(&self.guid);
-        w.u32(s.state as u32);
-        w.u8(s.rtol_set_by_master as u8);
-        w.f64(s.start_time);
-        w.u8(s.stop_time.is_some() as u8);
-        w.f64(s.stop_time.unwrap_or(0.0));
-        // The complete model file (exact: serde_json writes shortest round-trip floats).
-        w.str(&serde_json::to_string(&s.spec).unwrap_or_default());
-        w.f64s(&s.inputs);
-        let d: Vec<f64> = s.input_derivatives.iter().flatten().copied().collect();
-        w.f64s(&d);
-        w.u8(s.dirty as u8);
-        w.f64(s.last_successful_time);
-        w.i32(s.last_step_status as i32);
-        w.u8(s.terminated as u8);
-        w.f64s(&s.prev_outputs);
-        w.f64(s.last_h);
-        w.u64(s.exc_source.len() as u64);
-        for (c, f) in s.exc_source.iter().zip(&s.exc_file) {
-            w.i32(*c);
-            w.str(f);
-        }
-        match &s.sim {
-            Some(sim) => {
-                w.u8(1);
-                let b = sim.to_bytes();
-                w.u64(b.len() as u64);
-                w.0.extend_from_slice(&b);
-            }
-            None => w.u8(0),
-        }
-        w.0
+        let mut w = Writer::default();
+        // Writing into a Vec cannot fail; the field list needs `&mut`, so it visits a copy.
+        let _ = self.visit_dynamic(&mut s.clone(), &mut w);
+        w.buf
     }
 
     fn deserialize(&self, bytes: &[u8]) -> FmiResult<Dynamic> {
-        let mut r = Reader { b: bytes, pos: 0 };
-        let bad = |why: &str| error(format!("serialized FMU state rejected: {why}"));
-        if r.take(STATE_MAGIC.len()).map_err(|e| bad(&e))? != STATE_MAGIC {
-            return Err(bad("not a GearboxNVH FMU state"));
+        let bad = |why: String| error(format!("serialized FMU state rejected: {why}"));
+        let mut d = Self::initial(&self.base, &self.table)?;
+        let mut r = Reader::new(bytes);
+        self.visit_dynamic(&mut d, &mut r).map_err(bad)?;
+        if !r.finished() {
+            return Err(bad("trailing bytes".into()));
         }
-        let version = r.u32().map_err(|e| bad(&e))?;
+        Ok(d)
+    }
+
+    /// The field list of an FMU state, for writing and reading. Self-contained: the model file
+    /// with its values and the descriptors the simulator runs with are in it, so reading builds
+    /// the simulator without touching a file.
+    fn visit_dynamic<V: Visitor>(&self, d: &mut Dynamic, v: &mut V) -> Result<(), String> {
+        codec::tag(v, STATE_MAGIC, "a GearboxNVH FMU state")?;
+        let mut version = STATE_VERSION;
+        version.visit(v)?;
         if version != STATE_VERSION {
-            return Err(bad(&format!(
+            return Err(format!(
                 "format version {version}, this FMU reads version {STATE_VERSION}"
-            )));
+            ));
         }
-        let guid = r.str().map_err(|e| bad(&e))?;
+        let mut guid = self.guid.clone();
+        guid.visit(v)?;
         if guid != self.guid {
-            return Err(bad(&format!(
+            return Err(format!(
                 "it belongs to GUID {guid}, this instance is {}",
                 self.guid
-            )));
+            ));
         }
-        let mut inner = || -> Result<Dynamic, String> {
-            let state = State::from_code(r.u32()?).ok_or("bad state code")?;
-            let rtol_set_by_master = r.u8()? != 0;
-            let start_time = r.f64()?;
-            let has_stop = r.u8()? != 0;
-            let stop = r.f64()?;
-            let spec: ModelFile =
-                serde_json::from_str(&r.str()?).map_err(|e| format!("model: {e}"))?;
-            if spec.name != self.base.spec().name {
-                return Err("the state belongs to another model".into());
+        let mut state = d.state as u32;
+        state.visit(v)?;
+        d.state = State::from_code(state).ok_or("bad state code")?;
+        d.rtol_set_by_master.visit(v)?;
+        d.start_time.visit(v)?;
+        d.stop_time.visit(v)?;
+        // The complete model file (exact: serde_json writes shortest round-trip floats).
+        let mut spec = serde_json::to_string(&d.spec).unwrap_or_default();
+        spec.visit(v)?;
+        d.spec = serde_json::from_str(&spec).map_err(|e| format!("model: {e}"))?;
+        if d.spec.name != self.base.spec().name {
+            return Err("the state belongs to another model".into());
+        }
+        d.dirty.visit(v)?;
+        d.last_successful_time.visit(v)?;
+        let mut status = d.last_step_status as i32;
+        status.visit(v)?;
+        d.last_step_status = Status::from_code(status);
+        d.terminated.visit(v)?;
+        codec::fixed(v, &mut d.prev_outputs, "outputs")?;
+        d.last_h.visit(v)?;
+        codec::fixed(v, &mut d.exc_source, "meshes")?;
+        codec::fixed(v, &mut d.exc_file, "meshes")?;
+        codec::fixed(v, &mut d.descriptors, "meshes")?;
+        // The simulator: its own state when built, else only the inputs it holds.
+        v.part(&mut |p| match p {
+            Part::Write(w) if d.dirty => {
+                let mut sigs = self.input_signals(&d.sim);
+                codec::fixed(w, &mut sigs, "inputs")
             }
-            let inputs = r.f64s()?;
-            let dv = r.f64s()?;
-            if inputs.len() != self.table.n_inputs || dv.len() != 2 * inputs.len() {
-                return Err("input count differs".into());
+            Part::Write(w) => d.sim.to_bytes().visit(w),
+            Part::Read(r) if d.dirty => {
+                let mut sigs = self.input_signals(&d.sim);
+                codec::fixed(r, &mut sigs, "inputs")?;
+                self.apply_signals(&mut d.sim, &sigs);
+                Ok(())
             }
-            let input_derivatives = dv.chunks(2).map(|c| [c[0], c[1]]).collect();
-            let dirty = r.u8()? != 0;
-            let last_successful_time = r.f64()?;
-            let last_step_status = Status::from_code(r.i32()?);
-            let terminated = r.u8()? != 0;
-            let prev_outputs = r.f64s()?;
-            if prev_outputs.len() != self.table.n_outputs {
-                return Err("output count differs".into());
-            }
-            let last_h = r.f64()?;
-            let n_mesh = r.u64()? as usize;
-            if n_mesh != self.base.spec().meshes.len() {
-                return Err("mesh count differs".into());
-            }
-            let mut exc_source = Vec::with_capacity(n_mesh);
-            let mut exc_file = Vec::with_capacity(n_mesh);
-            for _ in 0..n_mesh {
-                exc_source.push(r.i32()?);
-                exc_file.push(r.str()?);
-            }
-            let sim = if r.u8()? != 0 {
-                let n = r.u64()? as usize;
-                let b = r.take(n)?;
-                let mut sim = self
-                    .build_sim(&spec, start_time, &exc_source, &exc_file)
+            Part::Read(r) => {
+                let mut bytes = Vec::new();
+                bytes.visit(r)?;
+                let mut sim = Self::build_sim(&d.spec, d.start_time, &d.exc_source, &d.descriptors)
                     .map_err(|e| e.message)?;
-                sim.restore_bytes(b).map_err(|e| e.to_string())?;
-                Some(sim)
-            } else {
-                None
-            };
-            if r.pos != r.b.len() {
-                return Err("trailing bytes".into());
+                sim.restore_bytes(&bytes).map_err(|e| e.to_string())?;
+                d.sim = sim;
+                Ok(())
             }
-            Ok(Dynamic {
-                state,
-                spec,
-                rtol_set_by_master,
-                start_time,
-                stop_time: has_stop.then_some(stop),
-                inputs,
-                input_derivatives,
-                sim,
-                dirty,
-                last_successful_time,
-                last_step_status,
-                terminated,
-                prev_outputs,
-                last_h,
-                exc_source,
-                exc_file,
+        })
+    }
+
+    /// The input signals a simulator holds, in the order of the inputs.
+    fn input_signals(&self, sim: &Simulator) -> Vec<Signal> {
+        Simulator::input_specs(&self.base)
+            .iter()
+            .map(|s| {
+                sim.input_signal(s.input)
+                    .unwrap_or(Signal::constant(0.0, 0.0))
             })
-        };
-        inner().map_err(|e| bad(&e))
+            .collect()
+    }
+}
+
+/// A descriptor as an FMU state stores it: what it was read from, and the table.
+#[derive(Debug, Clone, Default)]
+pub struct StoredDescriptor(Option<(String, Descriptor)>);
+
+impl Codec for StoredDescriptor {
+    fn visit<V: Visitor>(&mut self, v: &mut V) -> Result<(), String> {
+        let mut some = self.0.is_some();
+        some.visit(v)?;
+        if !some {
+            self.0 = None;
+            return Ok(());
+        }
+        let (what, d) = self
+            .0
+            .get_or_insert_with(|| (String::new(), empty_descriptor()));
+        what.visit(v)?;
+        d.label.visit(v)?;
+        d.synthetic.visit(v)?;
+        d.source.visit(v)?;
+        d.pinion_teeth.visit(v)?;
+        d.gear_teeth.visit(v)?;
+        d.phase_reference.visit(v)?;
+        let n = v.len(d.levels.len())?;
+        d.levels.resize_with(n, || Level {
+            load: 0.0,
+            phi: Vec::new(),
+            te: Vec::new(),
+            stiffness: Vec::new(),
+        });
+        for l in &mut d.levels {
+            l.load.visit(v)?;
+            l.phi.visit(v)?;
+            l.te.visit(v)?;
+            l.stiffness.visit(v)?;
+        }
+        d.mesh_damping.visit(v)?;
+        d.contact_ratio.visit(v)?;
+        d.pinion_errors.visit(v)?;
+        d.gear_errors.visit(v)?;
+        d.pinion_runout.visit(v)?;
+        d.gear_runout.visit(v)?;
+        d.warnings.visit(v)
+    }
+}
+
+fn empty_descriptor() -> Descriptor {
+    Descriptor {
+        label: String::new(),
+        synthetic: false,
+        source: String::new(),
+        pinion_teeth: 0,
+        gear_teeth: 0,
+        phase_reference: String::new(),
+        levels: Vec::new(),
+        mesh_damping: None,
+        contact_ratio: None,
+        pinion_errors: Vec::new(),
+        gear_errors: Vec::new(),
+        pinion_runout: (0.0, 0.0),
+        gear_runout: (0.0, 0.0),
+        warnings: Vec::new(),
     }
 }
 
 const STATE_MAGIC: &[u8] = b"GNVH-FMUSTATE\0";
-const STATE_VERSION: u32 = 3;
+const STATE_VERSION: u32 = 4;
 
-struct Bytes(Vec<u8>);
+#[cfg(test)]
+mod tests {
+    use super::*;
 
-impl Bytes {
-    fn u8(&mut self, v: u8) {
-        self.0.push(v);
+    struct Quiet;
+    impl LogSink for Quiet {
+        fn log(&self, _: Status, _: &str, _: &str) {}
     }
-    fn u32(&mut self, v: u32) {
-        self.0.extend_from_slice(&v.to_le_bytes());
+
+    fn instance() -> Instance {
+        let m = Model::benchmark();
+        let guid = description::guid(&m, &VariableTable::new(&m));
+        Instance::new("t", &guid, None, false, Box::new(Quiet))
+            .map_err(|e| e.1)
+            .unwrap()
     }
-    fn i32(&mut self, v: i32) {
-        self.0.extend_from_slice(&v.to_le_bytes());
+
+    fn vr(i: &Instance, name: &str) -> u32 {
+        i.table().by_name(name).unwrap().vr
     }
-    fn u64(&mut self, v: u64) {
-        self.0.extend_from_slice(&v.to_le_bytes());
+
+    fn outputs(i: &mut Instance) -> Vec<u64> {
+        let vrs: Vec<u32> = i
+            .table()
+            .vars
+            .iter()
+            .filter(|v| v.causality == Causality::Output && v.ty == VarType::Real)
+            .map(|v| v.vr)
+            .collect();
+        let mut out = vec![0.0; vrs.len()];
+        i.get_real(&vrs, &mut out).unwrap();
+        out.iter().map(|x| x.to_bits()).collect()
     }
-    fn f64(&mut self, v: f64) {
-        self.0.extend_from_slice(&v.to_le_bytes());
-    }
-    fn f64s(&mut self, v: &[f64]) {
-        self.u64(v.len() as u64);
-        for x in v {
-            self.f64(*x);
+
+    /// An FMU state of an instance running a descriptor file restores without the file and
+    /// continues bit-identically; the inputs held by the simulator travel with it.
+    #[test]
+    fn serialized_state_is_self_contained() {
+        let sample = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../examples/data/spur_23x67_synthetic.json");
+        let dir = std::env::temp_dir().join(format!("gnvh-state-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join("descriptor.json");
+        std::fs::copy(&sample, &file).unwrap();
+        let mut a = instance();
+        let path = file.to_str().unwrap();
+        a.set_string(&[vr(&a, "gr_excitation_file")], &[Some(path)])
+            .unwrap();
+        a.set_integer(&[vr(&a, "gr_excitation_source")], &[1])
+            .unwrap();
+        a.set_real(&[vr(&a, "op_speed")], &[2500.0]).unwrap();
+        a.setup_experiment(None, 0.0, None).unwrap();
+        a.enter_initialization_mode().unwrap();
+        a.exit_initialization_mode().unwrap();
+        let h = 1e-4;
+        for n in 0..20 {
+            a.do_step(n as f64 * h, h).unwrap();
         }
-    }
-    fn str(&mut self, s: &str) {
-        self.u64(s.len() as u64);
-        self.0.extend_from_slice(s.as_bytes());
-    }
-}
+        let speed = vr(&a, "op_speed");
+        a.set_real_input_derivatives(&[speed], &[1], &[100.0])
+            .unwrap();
+        let handle = a.get_fmu_state(None).unwrap();
+        let bytes = a.serialize_fmu_state(handle).unwrap();
+        std::fs::remove_dir_all(&dir).unwrap();
 
-struct Reader<'a> {
-    b: &'a [u8],
-    pos: usize,
-}
-
-impl<'a> Reader<'a> {
-    fn take(&mut self, n: usize) -> Result<&'a [u8], String> {
-        let end = self
-            .pos
-            .checked_add(n)
-            .filter(|&e| e <= self.b.len())
-            .ok_or("truncated")?;
-        let s = &self.b[self.pos..end];
-        self.pos = end;
-        Ok(s)
-    }
-    fn arr<const N: usize>(&mut self) -> Result<[u8; N], String> {
-        let s = self.take(N)?;
-        let mut a = [0u8; N];
-        a.copy_from_slice(s);
-        Ok(a)
-    }
-    fn u8(&mut self) -> Result<u8, String> {
-        Ok(self.arr::<1>()?[0])
-    }
-    fn u32(&mut self) -> Result<u32, String> {
-        Ok(u32::from_le_bytes(self.arr()?))
-    }
-    fn i32(&mut self) -> Result<i32, String> {
-        Ok(i32::from_le_bytes(self.arr()?))
-    }
-    fn u64(&mut self) -> Result<u64, String> {
-        Ok(u64::from_le_bytes(self.arr()?))
-    }
-    fn f64(&mut self) -> Result<f64, String> {
-        Ok(f64::from_le_bytes(self.arr()?))
-    }
-    fn f64s(&mut self) -> Result<Vec<f64>, String> {
-        let n = self.u64()? as usize;
-        if n > self.b.len() / 8 {
-            return Err("truncated".into());
+        let mut b = instance();
+        let hb = b.deserialize_fmu_state(&bytes, None).unwrap();
+        b.set_fmu_state(hb).unwrap();
+        let mut got = [0.0];
+        b.get_real(&[speed], &mut got).unwrap();
+        assert_eq!(got, [2500.0]);
+        for n in 20..60 {
+            a.do_step(n as f64 * h, h).unwrap();
+            b.do_step(n as f64 * h, h).unwrap();
         }
-        (0..n).map(|_| self.f64()).collect()
+        assert_eq!(outputs(&mut a), outputs(&mut b));
+        // the serialized form of the restored state is the same bytes
+        assert_eq!(b.serialize_fmu_state(hb).unwrap(), bytes);
     }
-    fn str(&mut self) -> Result<String, String> {
-        let n = self.u64()? as usize;
-        let s = self.take(n)?;
-        String::from_utf8(s.to_vec()).map_err(|_| "bad string".into())
+
+    /// Before initialization the simulator holds only the inputs; they survive an FMU state.
+    #[test]
+    fn inputs_set_before_initialization_travel_with_the_state() {
+        let mut a = instance();
+        let load = vr(&a, "op_mesh_load");
+        a.set_real(&[load], &[1234.5]).unwrap();
+        a.set_real(&[vr(&a, "gr_k_mean")], &[2.0e8]).unwrap();
+        let bytes = {
+            let h = a.get_fmu_state(None).unwrap();
+            a.serialize_fmu_state(h).unwrap()
+        };
+        let mut b = instance();
+        let h = b.deserialize_fmu_state(&bytes, None).unwrap();
+        b.set_fmu_state(h).unwrap();
+        b.enter_initialization_mode().unwrap();
+        let mut got = [0.0];
+        b.get_real(&[load], &mut got).unwrap();
+        assert_eq!(got, [1234.5]);
+        b.exit_initialization_mode().unwrap();
+        a.enter_initialization_mode().unwrap();
+        a.exit_initialization_mode().unwrap();
+        a.do_step(0.0, 1e-4).unwrap();
+        b.do_step(0.0, 1e-4).unwrap();
+        assert_eq!(outputs(&mut a), outputs(&mut b));
     }
 }
