@@ -172,6 +172,22 @@ unsafe fn opt_str<'a>(p: *const c_char) -> Option<&'a str> {
     unsafe { CStr::from_ptr(p) }.to_str().ok()
 }
 
+/// Define an exported function of an instance: `#[no_mangle]`, the instance `c` first, then the
+/// listed C arguments; the body runs through [`with_instance`] (state check, panic barrier,
+/// status mapping, logging) with the instance bound to the given name.
+macro_rules! export {
+    ($(#[$m:meta])* fn $name:ident($($arg:ident: $ty:ty),* $(,)?) => $call:ident |$i:ident| $body:expr) => {
+        $(#[$m])*
+        #[no_mangle]
+        pub unsafe extern "C" fn $name(c: Fmi2Component, $($arg: $ty),*) -> Fmi2Status {
+            // SAFETY: the FMI contract stated on this function: `c` is a live instance used by
+            // one thread, pointers are valid for the lengths passed with them, and the body
+            // null-checks every pointer (`slice`, `slice_mut`, `opt_str`) before use.
+            unsafe { with_instance(c, Call::$call, |$i| $body) }
+        }
+    };
+}
+
 // ----- functions without an instance ----------------------------------------------------------
 
 #[no_mangle]
@@ -262,252 +278,134 @@ pub unsafe extern "C" fn fmi2FreeInstance(c: Fmi2Component) {
 
 // ----- life cycle ----------------------------------------------------------------------------
 
-/// # Safety
-/// FMI contract: `c` from `fmi2Instantiate`; `categories` holds `n` strings.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SetDebugLogging(
-    c: Fmi2Component,
-    logging_on: Fmi2Boolean,
-    n: usize,
-    categories: *const *const c_char,
-) -> Fmi2Status {
-    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
-    // given lengths; each pointer is null-checked before use.
-    unsafe {
-        with_instance(c, Call::SetDebugLogging, |inst| {
-            let cats = slice(categories, n, "categories[]")?;
-            let mut names = Vec::with_capacity(n);
-            for &p in cats {
-                names.push(opt_str(p).ok_or_else(|| null("a category"))?);
-            }
-            inst.set_debug_logging(logging_on != 0, &names)
-        })
+export! {
+    /// # Safety
+    /// FMI contract: `c` from `fmi2Instantiate`; `categories` holds `n` strings.
+    fn fmi2SetDebugLogging(logging_on: Fmi2Boolean, n: usize, categories: *const *const c_char) => SetDebugLogging |inst| {
+        let cats = slice(categories, n, "categories[]")?;
+        let mut names = Vec::with_capacity(n);
+        for &p in cats {
+            names.push(opt_str(p).ok_or_else(|| null("a category"))?);
+        }
+        inst.set_debug_logging(logging_on != 0, &names)
     }
 }
 
-/// # Safety
-/// FMI contract: `c` from `fmi2Instantiate`.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SetupExperiment(
-    c: Fmi2Component,
-    tolerance_defined: Fmi2Boolean,
-    tolerance: f64,
-    start_time: f64,
-    stop_time_defined: Fmi2Boolean,
-    stop_time: f64,
-) -> Fmi2Status {
-    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
-    // given lengths; each pointer is null-checked before use.
-    unsafe {
-        with_instance(c, Call::SetupExperiment, |inst| {
-            inst.setup_experiment(
-                (tolerance_defined != 0).then_some(tolerance),
-                start_time,
-                (stop_time_defined != 0).then_some(stop_time),
-            )
-        })
+export! {
+    /// # Safety
+    /// FMI contract: `c` from `fmi2Instantiate`.
+    fn fmi2SetupExperiment(tolerance_defined: Fmi2Boolean, tolerance: f64, start_time: f64, stop_time_defined: Fmi2Boolean, stop_time: f64) => SetupExperiment |inst| {
+        inst.setup_experiment(
+            (tolerance_defined != 0).then_some(tolerance),
+            start_time,
+            (stop_time_defined != 0).then_some(stop_time),
+        )
     }
 }
 
-/// # Safety
-/// FMI contract: `c` from `fmi2Instantiate`.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2EnterInitializationMode(c: Fmi2Component) -> Fmi2Status {
-    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
-    // given lengths; each pointer is null-checked before use.
-    unsafe {
-        with_instance(c, Call::EnterInitializationMode, |i| {
-            i.enter_initialization_mode()
-        })
+export! {
+    /// # Safety
+    /// FMI contract: `c` from `fmi2Instantiate`.
+    fn fmi2EnterInitializationMode() => EnterInitializationMode |i| {
+        i.enter_initialization_mode()
     }
 }
 
-/// # Safety
-/// FMI contract: `c` from `fmi2Instantiate`.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2ExitInitializationMode(c: Fmi2Component) -> Fmi2Status {
-    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
-    // given lengths; each pointer is null-checked before use.
-    unsafe {
-        with_instance(c, Call::ExitInitializationMode, |i| {
-            i.exit_initialization_mode()
-        })
+export! {
+    /// # Safety
+    /// FMI contract: `c` from `fmi2Instantiate`.
+    fn fmi2ExitInitializationMode() => ExitInitializationMode |i| {
+        i.exit_initialization_mode()
     }
 }
 
-/// # Safety
-/// FMI contract: `c` from `fmi2Instantiate`.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2Terminate(c: Fmi2Component) -> Fmi2Status {
-    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
-    // given lengths; each pointer is null-checked before use.
-    unsafe { with_instance(c, Call::Terminate, |i| i.terminate()) }
+export! {
+    /// # Safety
+    /// FMI contract: `c` from `fmi2Instantiate`.
+    fn fmi2Terminate() => Terminate |i| i.terminate()
 }
 
-/// # Safety
-/// FMI contract: `c` from `fmi2Instantiate`.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2Reset(c: Fmi2Component) -> Fmi2Status {
-    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
-    // given lengths; each pointer is null-checked before use.
-    unsafe { with_instance(c, Call::Reset, |i| i.reset()) }
+export! {
+    /// # Safety
+    /// FMI contract: `c` from `fmi2Instantiate`.
+    fn fmi2Reset() => Reset |i| i.reset()
 }
 
 // ----- get and set -----------------------------------------------------------------------------
 
-/// # Safety
-/// FMI contract: `c` from `fmi2Instantiate`; `vr` and `value` hold `nvr` elements.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetReal(
-    c: Fmi2Component,
-    vr: *const u32,
-    nvr: usize,
-    value: *mut f64,
-) -> Fmi2Status {
-    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
-    // given lengths; each pointer is null-checked before use.
-    unsafe {
-        with_instance(c, Call::GetReal, |i| {
-            i.get_real(slice(vr, nvr, "vr[]")?, slice_mut(value, nvr, "value[]")?)
-        })
+export! {
+    /// # Safety
+    /// FMI contract: `c` from `fmi2Instantiate`; `vr` and `value` hold `nvr` elements.
+    fn fmi2GetReal(vr: *const u32, nvr: usize, value: *mut f64) => GetReal |i| {
+        i.get_real(slice(vr, nvr, "vr[]")?, slice_mut(value, nvr, "value[]")?)
     }
 }
 
-/// # Safety
-/// FMI contract: `c` from `fmi2Instantiate`; `vr` and `value` hold `nvr` elements.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetInteger(
-    c: Fmi2Component,
-    vr: *const u32,
-    nvr: usize,
-    value: *mut c_int,
-) -> Fmi2Status {
-    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
-    // given lengths; each pointer is null-checked before use.
-    unsafe {
-        with_instance(c, Call::GetInteger, |i| {
-            i.get_integer(slice(vr, nvr, "vr[]")?, slice_mut(value, nvr, "value[]")?)
-        })
+export! {
+    /// # Safety
+    /// FMI contract: `c` from `fmi2Instantiate`; `vr` and `value` hold `nvr` elements.
+    fn fmi2GetInteger(vr: *const u32, nvr: usize, value: *mut c_int) => GetInteger |i| {
+        i.get_integer(slice(vr, nvr, "vr[]")?, slice_mut(value, nvr, "value[]")?)
     }
 }
 
-/// # Safety
-/// FMI contract: `c` from `fmi2Instantiate`; `vr` and `value` hold `nvr` elements.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetBoolean(
-    c: Fmi2Component,
-    vr: *const u32,
-    nvr: usize,
-    value: *mut c_int,
-) -> Fmi2Status {
-    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
-    // given lengths; each pointer is null-checked before use.
-    unsafe {
-        with_instance(c, Call::GetBoolean, |i| {
-            let vr = slice(vr, nvr, "vr[]")?;
-            slice_mut(value, nvr, "value[]")?;
-            i.get_boolean(vr)
-        })
+export! {
+    /// # Safety
+    /// FMI contract: `c` from `fmi2Instantiate`; `vr` and `value` hold `nvr` elements.
+    fn fmi2GetBoolean(vr: *const u32, nvr: usize, value: *mut c_int) => GetBoolean |i| {
+        let vr = slice(vr, nvr, "vr[]")?;
+        slice_mut(value, nvr, "value[]")?;
+        i.get_boolean(vr)
     }
 }
 
-/// # Safety
-/// FMI contract: `c` from `fmi2Instantiate`; `vr` and `value` hold `nvr` elements.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetString(
-    c: Fmi2Component,
-    vr: *const u32,
-    nvr: usize,
-    value: *mut *const c_char,
-) -> Fmi2Status {
-    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
-    // given lengths; each pointer is null-checked before use.
-    unsafe {
-        with_instance(c, Call::GetString, |i| {
-            let vr = slice(vr, nvr, "vr[]")?;
-            let out = slice_mut(value, nvr, "value[]")?;
-            i.get_string(vr, out)
-        })
+export! {
+    /// # Safety
+    /// FMI contract: `c` from `fmi2Instantiate`; `vr` and `value` hold `nvr` elements.
+    fn fmi2GetString(vr: *const u32, nvr: usize, value: *mut *const c_char) => GetString |i| {
+        let vr = slice(vr, nvr, "vr[]")?;
+        let out = slice_mut(value, nvr, "value[]")?;
+        i.get_string(vr, out)
     }
 }
 
-/// # Safety
-/// FMI contract: `c` from `fmi2Instantiate`; `vr` and `value` hold `nvr` elements.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SetReal(
-    c: Fmi2Component,
-    vr: *const u32,
-    nvr: usize,
-    value: *const f64,
-) -> Fmi2Status {
-    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
-    // given lengths; each pointer is null-checked before use.
-    unsafe {
-        with_instance(c, Call::SetReal, |i| {
-            i.set_real(slice(vr, nvr, "vr[]")?, slice(value, nvr, "value[]")?)
-        })
+export! {
+    /// # Safety
+    /// FMI contract: `c` from `fmi2Instantiate`; `vr` and `value` hold `nvr` elements.
+    fn fmi2SetReal(vr: *const u32, nvr: usize, value: *const f64) => SetReal |i| {
+        i.set_real(slice(vr, nvr, "vr[]")?, slice(value, nvr, "value[]")?)
     }
 }
 
-/// # Safety
-/// FMI contract: `c` from `fmi2Instantiate`; `vr` and `value` hold `nvr` elements.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SetInteger(
-    c: Fmi2Component,
-    vr: *const u32,
-    nvr: usize,
-    value: *const c_int,
-) -> Fmi2Status {
-    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
-    // given lengths; each pointer is null-checked before use.
-    unsafe {
-        with_instance(c, Call::SetInteger, |i| {
-            i.set_integer(slice(vr, nvr, "vr[]")?, slice(value, nvr, "value[]")?)
-        })
+export! {
+    /// # Safety
+    /// FMI contract: `c` from `fmi2Instantiate`; `vr` and `value` hold `nvr` elements.
+    fn fmi2SetInteger(vr: *const u32, nvr: usize, value: *const c_int) => SetInteger |i| {
+        i.set_integer(slice(vr, nvr, "vr[]")?, slice(value, nvr, "value[]")?)
     }
 }
 
-/// # Safety
-/// FMI contract: `c` from `fmi2Instantiate`; `vr` and `value` hold `nvr` elements.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SetBoolean(
-    c: Fmi2Component,
-    vr: *const u32,
-    nvr: usize,
-    value: *const c_int,
-) -> Fmi2Status {
-    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
-    // given lengths; each pointer is null-checked before use.
-    unsafe {
-        with_instance(c, Call::SetBoolean, |i| {
-            let vr = slice(vr, nvr, "vr[]")?;
-            slice(value, nvr, "value[]")?;
-            i.set_boolean(vr)
-        })
+export! {
+    /// # Safety
+    /// FMI contract: `c` from `fmi2Instantiate`; `vr` and `value` hold `nvr` elements.
+    fn fmi2SetBoolean(vr: *const u32, nvr: usize, value: *const c_int) => SetBoolean |i| {
+        let vr = slice(vr, nvr, "vr[]")?;
+        slice(value, nvr, "value[]")?;
+        i.set_boolean(vr)
     }
 }
 
-/// # Safety
-/// FMI contract: `c` from `fmi2Instantiate`; `vr` and `value` hold `nvr` elements.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SetString(
-    c: Fmi2Component,
-    vr: *const u32,
-    nvr: usize,
-    value: *const *const c_char,
-) -> Fmi2Status {
-    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
-    // given lengths; each pointer is null-checked before use.
-    unsafe {
-        with_instance(c, Call::SetString, |i| {
-            let vr = slice(vr, nvr, "vr[]")?;
-            let ptrs = slice(value, nvr, "value[]")?;
-            // At most a few strings per call (the excitation files): no allocation limit
-            // concerns here, this is not fmi2DoStep.
-            // SAFETY: each non-null entry is a NUL-terminated string (FMI contract).
-            let strs: Vec<Option<&str>> = ptrs.iter().map(|&p| opt_str(p)).collect();
-            i.set_string(vr, &strs)
-        })
+export! {
+    /// # Safety
+    /// FMI contract: `c` from `fmi2Instantiate`; `vr` and `value` hold `nvr` elements.
+    fn fmi2SetString(vr: *const u32, nvr: usize, value: *const *const c_char) => SetString |i| {
+        let vr = slice(vr, nvr, "vr[]")?;
+        let ptrs = slice(value, nvr, "value[]")?;
+        // At most a few strings per call (the excitation files): no allocation limit
+        // concerns here, this is not fmi2DoStep.
+        // SAFETY: each non-null entry is a NUL-terminated string (FMI contract).
+        let strs: Vec<Option<&str>> = ptrs.iter().map(|&p| opt_str(p)).collect();
+        i.set_string(vr, &strs)
     }
 }
 
@@ -521,312 +419,172 @@ fn handle(p: Fmi2FmuState) -> Option<usize> {
     (!p.is_null()).then_some(p as usize)
 }
 
-/// # Safety
-/// FMI contract: `c` from `fmi2Instantiate`; `state` points to a writable `fmi2FMUstate`.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetFMUstate(c: Fmi2Component, state: *mut Fmi2FmuState) -> Fmi2Status {
-    // SAFETY: the FMI contract stated on this function: a live instance and a writable
-    // `fmi2FMUstate` (null-checked by `slice_mut`).
-    unsafe {
-        with_instance(c, Call::GetFmuState, |i| {
-            let out = slice_mut(state, 1, "FMUstate")?;
-            out[0] = i.get_fmu_state(handle(out[0]))? as Fmi2FmuState;
-            Ok(Status::Ok)
-        })
+export! {
+    /// # Safety
+    /// FMI contract: `c` from `fmi2Instantiate`; `state` points to a writable `fmi2FMUstate`.
+    fn fmi2GetFMUstate(state: *mut Fmi2FmuState) => GetFmuState |i| {
+        let out = slice_mut(state, 1, "FMUstate")?;
+        out[0] = i.get_fmu_state(handle(out[0]))? as Fmi2FmuState;
+        Ok(Status::Ok)
     }
 }
 
-/// # Safety
-/// FMI contract: `c` from `fmi2Instantiate`.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SetFMUstate(c: Fmi2Component, state: Fmi2FmuState) -> Fmi2Status {
-    // SAFETY: the FMI contract stated on this function: a live instance; the state pointer is
-    // only compared with the registry's handles.
-    unsafe {
-        with_instance(c, Call::SetFmuState, |i| {
-            i.set_fmu_state(handle(state).ok_or_else(|| null("FMUstate"))?)
-        })
+export! {
+    /// # Safety
+    /// FMI contract: `c` from `fmi2Instantiate`.
+    fn fmi2SetFMUstate(state: Fmi2FmuState) => SetFmuState |i| {
+        i.set_fmu_state(handle(state).ok_or_else(|| null("FMUstate"))?)
     }
 }
 
-/// # Safety
-/// FMI contract: `c` from `fmi2Instantiate`; `state` points to an `fmi2FMUstate`.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2FreeFMUstate(
-    c: Fmi2Component,
-    state: *mut Fmi2FmuState,
-) -> Fmi2Status {
-    // SAFETY: the FMI contract stated on this function: a live instance and a writable
-    // `fmi2FMUstate` (null-checked by `slice_mut`).
-    unsafe {
-        with_instance(c, Call::FreeFmuState, |i| {
-            let out = slice_mut(state, 1, "FMUstate")?;
-            if let Some(h) = handle(out[0]) {
-                i.free_fmu_state(h)?;
-                out[0] = std::ptr::null_mut();
-            }
-            Ok(Status::Ok)
-        })
+export! {
+    /// # Safety
+    /// FMI contract: `c` from `fmi2Instantiate`; `state` points to an `fmi2FMUstate`.
+    fn fmi2FreeFMUstate(state: *mut Fmi2FmuState) => FreeFmuState |i| {
+        let out = slice_mut(state, 1, "FMUstate")?;
+        if let Some(h) = handle(out[0]) {
+            i.free_fmu_state(h)?;
+            out[0] = std::ptr::null_mut();
+        }
+        Ok(Status::Ok)
     }
 }
 
-/// # Safety
-/// FMI contract: `c` from `fmi2Instantiate`; `size` is writable.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
-    c: Fmi2Component,
-    state: Fmi2FmuState,
-    size: *mut usize,
-) -> Fmi2Status {
-    // SAFETY: the FMI contract stated on this function: a live instance and a writable `size`
-    // (null-checked by `slice_mut`).
-    unsafe {
-        with_instance(c, Call::SerializedFmuStateSize, |i| {
-            let data = i.serialize_fmu_state(handle(state).ok_or_else(|| null("FMUstate"))?)?;
-            slice_mut(size, 1, "size")?[0] = data.len();
-            Ok(Status::Ok)
-        })
+export! {
+    /// # Safety
+    /// FMI contract: `c` from `fmi2Instantiate`; `size` is writable.
+    fn fmi2SerializedFMUstateSize(state: Fmi2FmuState, size: *mut usize) => SerializedFmuStateSize |i| {
+        let data = i.serialize_fmu_state(handle(state).ok_or_else(|| null("FMUstate"))?)?;
+        slice_mut(size, 1, "size")?[0] = data.len();
+        Ok(Status::Ok)
     }
 }
 
-/// # Safety
-/// FMI contract: `c` from `fmi2Instantiate`; `bytes` holds `size` writable bytes.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SerializeFMUstate(
-    c: Fmi2Component,
-    state: Fmi2FmuState,
-    bytes: *mut c_char,
-    size: usize,
-) -> Fmi2Status {
-    // SAFETY: the FMI contract stated on this function: a live instance and `size` writable
-    // bytes at `bytes` (null-checked by `slice_mut`).
-    unsafe {
-        with_instance(c, Call::SerializeFmuState, |i| {
-            let data = i.serialize_fmu_state(handle(state).ok_or_else(|| null("FMUstate"))?)?;
-            if size < data.len() {
-                return Err(crate::instance::error(format!(
-                    "buffer of {size} bytes is smaller than the serialized state ({} bytes, see fmi2SerializedFMUstateSize)",
-                    data.len()
-                )));
-            }
-            let out = slice_mut(bytes as *mut u8, data.len(), "serializedState[]")?;
-            out.copy_from_slice(&data);
-            Ok(Status::Ok)
-        })
+export! {
+    /// # Safety
+    /// FMI contract: `c` from `fmi2Instantiate`; `bytes` holds `size` writable bytes.
+    fn fmi2SerializeFMUstate(state: Fmi2FmuState, bytes: *mut c_char, size: usize) => SerializeFmuState |i| {
+        let data = i.serialize_fmu_state(handle(state).ok_or_else(|| null("FMUstate"))?)?;
+        if size < data.len() {
+            return Err(crate::instance::error(format!(
+                "buffer of {size} bytes is smaller than the serialized state ({} bytes, see fmi2SerializedFMUstateSize)",
+                data.len()
+            )));
+        }
+        let out = slice_mut(bytes as *mut u8, data.len(), "serializedState[]")?;
+        out.copy_from_slice(&data);
+        Ok(Status::Ok)
     }
 }
 
-/// # Safety
-/// FMI contract: `c` from `fmi2Instantiate`; `bytes` holds `size` bytes; `state` is writable.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
-    c: Fmi2Component,
-    bytes: *const c_char,
-    size: usize,
-    state: *mut Fmi2FmuState,
-) -> Fmi2Status {
-    // SAFETY: the FMI contract stated on this function: a live instance, `size` readable bytes
-    // and a writable `fmi2FMUstate` (both null-checked by `slice`/`slice_mut`).
-    unsafe {
-        with_instance(c, Call::DeSerializeFmuState, |i| {
-            let out = slice_mut(state, 1, "FMUstate")?;
-            let data = slice(bytes as *const u8, size, "serializedState[]")?;
-            out[0] = i.deserialize_fmu_state(data, handle(out[0]))? as Fmi2FmuState;
-            Ok(Status::Ok)
-        })
+export! {
+    /// # Safety
+    /// FMI contract: `c` from `fmi2Instantiate`; `bytes` holds `size` bytes; `state` is writable.
+    fn fmi2DeSerializeFMUstate(bytes: *const c_char, size: usize, state: *mut Fmi2FmuState) => DeSerializeFmuState |i| {
+        let out = slice_mut(state, 1, "FMUstate")?;
+        let data = slice(bytes as *const u8, size, "serializedState[]")?;
+        out[0] = i.deserialize_fmu_state(data, handle(out[0]))? as Fmi2FmuState;
+        Ok(Status::Ok)
     }
 }
 
 // ----- derivatives -------------------------------------------------------------------------------
 
-/// # Safety
-/// FMI contract: `c` from `fmi2Instantiate`.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
-    c: Fmi2Component,
-    _v_unknown: *const u32,
-    _n_unknown: usize,
-    _v_known: *const u32,
-    _n_known: usize,
-    _dv_known: *const f64,
-    _dv_unknown: *mut f64,
-) -> Fmi2Status {
-    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
-    // given lengths; each pointer is null-checked before use.
-    unsafe {
-        with_instance(c, Call::GetDirectionalDerivative, |i| {
-            i.get_directional_derivative()
-        })
+export! {
+    /// # Safety
+    /// FMI contract: `c` from `fmi2Instantiate`.
+    fn fmi2GetDirectionalDerivative(_v_unknown: *const u32, _n_unknown: usize, _v_known: *const u32, _n_known: usize, _dv_known: *const f64, _dv_unknown: *mut f64) => GetDirectionalDerivative |i| {
+        i.get_directional_derivative()
     }
 }
 
-/// # Safety
-/// FMI contract: `c` from `fmi2Instantiate`; arrays hold `nvr` elements.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
-    c: Fmi2Component,
-    vr: *const u32,
-    nvr: usize,
-    order: *const c_int,
-    value: *const f64,
-) -> Fmi2Status {
-    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
-    // given lengths; each pointer is null-checked before use.
-    unsafe {
-        with_instance(c, Call::SetRealInputDerivatives, |i| {
-            i.set_real_input_derivatives(
-                slice(vr, nvr, "vr[]")?,
-                slice(order, nvr, "order[]")?,
-                slice(value, nvr, "value[]")?,
-            )
-        })
+export! {
+    /// # Safety
+    /// FMI contract: `c` from `fmi2Instantiate`; arrays hold `nvr` elements.
+    fn fmi2SetRealInputDerivatives(vr: *const u32, nvr: usize, order: *const c_int, value: *const f64) => SetRealInputDerivatives |i| {
+        i.set_real_input_derivatives(
+            slice(vr, nvr, "vr[]")?,
+            slice(order, nvr, "order[]")?,
+            slice(value, nvr, "value[]")?,
+        )
     }
 }
 
-/// # Safety
-/// FMI contract: `c` from `fmi2Instantiate`; arrays hold `nvr` elements.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
-    c: Fmi2Component,
-    vr: *const u32,
-    nvr: usize,
-    order: *const c_int,
-    value: *mut f64,
-) -> Fmi2Status {
-    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
-    // given lengths; each pointer is null-checked before use.
-    unsafe {
-        with_instance(c, Call::GetRealOutputDerivatives, |i| {
-            i.get_real_output_derivatives(
-                slice(vr, nvr, "vr[]")?,
-                slice(order, nvr, "order[]")?,
-                slice_mut(value, nvr, "value[]")?,
-            )
-        })
+export! {
+    /// # Safety
+    /// FMI contract: `c` from `fmi2Instantiate`; arrays hold `nvr` elements.
+    fn fmi2GetRealOutputDerivatives(vr: *const u32, nvr: usize, order: *const c_int, value: *mut f64) => GetRealOutputDerivatives |i| {
+        i.get_real_output_derivatives(
+            slice(vr, nvr, "vr[]")?,
+            slice(order, nvr, "order[]")?,
+            slice_mut(value, nvr, "value[]")?,
+        )
     }
 }
 
 // ----- stepping ------------------------------------------------------------------------------------
 
-/// # Safety
-/// FMI contract: `c` from `fmi2Instantiate`.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2DoStep(
-    c: Fmi2Component,
-    current_communication_point: f64,
-    communication_step_size: f64,
-    _no_set_fmu_state_prior: Fmi2Boolean,
-) -> Fmi2Status {
-    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
-    // given lengths; each pointer is null-checked before use.
-    unsafe {
-        with_instance(c, Call::DoStep, |i| {
-            i.do_step(current_communication_point, communication_step_size)
-        })
+export! {
+    /// # Safety
+    /// FMI contract: `c` from `fmi2Instantiate`.
+    fn fmi2DoStep(current_communication_point: f64, communication_step_size: f64, _no_set_fmu_state_prior: Fmi2Boolean) => DoStep |i| {
+        i.do_step(current_communication_point, communication_step_size)
     }
 }
 
-/// # Safety
-/// FMI contract: `c` from `fmi2Instantiate`.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2CancelStep(c: Fmi2Component) -> Fmi2Status {
-    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
-    // given lengths; each pointer is null-checked before use.
-    unsafe { with_instance(c, Call::CancelStep, |i| i.cancel_step()) }
+export! {
+    /// # Safety
+    /// FMI contract: `c` from `fmi2Instantiate`.
+    fn fmi2CancelStep() => CancelStep |i| i.cancel_step()
 }
 
-/// # Safety
-/// FMI contract: `c` from `fmi2Instantiate`; `value` is writable.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetStatus(
-    c: Fmi2Component,
-    kind: c_int,
-    value: *mut Fmi2Status,
-) -> Fmi2Status {
-    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
-    // given lengths; each pointer is null-checked before use.
-    unsafe {
-        with_instance(c, Call::GetStatus, |i| {
-            let out = slice_mut(value, 1, "value")?;
-            out[0] = i.get_status(kind)? as Fmi2Status;
-            Ok(Status::Ok)
-        })
+export! {
+    /// # Safety
+    /// FMI contract: `c` from `fmi2Instantiate`; `value` is writable.
+    fn fmi2GetStatus(kind: c_int, value: *mut Fmi2Status) => GetStatus |i| {
+        let out = slice_mut(value, 1, "value")?;
+        out[0] = i.get_status(kind)? as Fmi2Status;
+        Ok(Status::Ok)
     }
 }
 
-/// # Safety
-/// FMI contract: `c` from `fmi2Instantiate`; `value` is writable.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetRealStatus(
-    c: Fmi2Component,
-    kind: c_int,
-    value: *mut f64,
-) -> Fmi2Status {
-    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
-    // given lengths; each pointer is null-checked before use.
-    unsafe {
-        with_instance(c, Call::GetRealStatus, |i| {
-            let out = slice_mut(value, 1, "value")?;
-            out[0] = i.get_real_status(kind)?;
-            Ok(Status::Ok)
-        })
+export! {
+    /// # Safety
+    /// FMI contract: `c` from `fmi2Instantiate`; `value` is writable.
+    fn fmi2GetRealStatus(kind: c_int, value: *mut f64) => GetRealStatus |i| {
+        let out = slice_mut(value, 1, "value")?;
+        out[0] = i.get_real_status(kind)?;
+        Ok(Status::Ok)
     }
 }
 
-/// # Safety
-/// FMI contract: `c` from `fmi2Instantiate`; `value` is writable.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetIntegerStatus(
-    c: Fmi2Component,
-    kind: c_int,
-    value: *mut c_int,
-) -> Fmi2Status {
-    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
-    // given lengths; each pointer is null-checked before use.
-    unsafe {
-        with_instance(c, Call::GetIntegerStatus, |i| {
-            let out = slice_mut(value, 1, "value")?;
-            out[0] = i.get_integer_status(kind)?;
-            Ok(Status::Ok)
-        })
+export! {
+    /// # Safety
+    /// FMI contract: `c` from `fmi2Instantiate`; `value` is writable.
+    fn fmi2GetIntegerStatus(kind: c_int, value: *mut c_int) => GetIntegerStatus |i| {
+        let out = slice_mut(value, 1, "value")?;
+        out[0] = i.get_integer_status(kind)?;
+        Ok(Status::Ok)
     }
 }
 
-/// # Safety
-/// FMI contract: `c` from `fmi2Instantiate`; `value` is writable.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetBooleanStatus(
-    c: Fmi2Component,
-    kind: c_int,
-    value: *mut Fmi2Boolean,
-) -> Fmi2Status {
-    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
-    // given lengths; each pointer is null-checked before use.
-    unsafe {
-        with_instance(c, Call::GetBooleanStatus, |i| {
-            let out = slice_mut(value, 1, "value")?;
-            out[0] = i.get_boolean_status(kind)? as Fmi2Boolean;
-            Ok(Status::Ok)
-        })
+export! {
+    /// # Safety
+    /// FMI contract: `c` from `fmi2Instantiate`; `value` is writable.
+    fn fmi2GetBooleanStatus(kind: c_int, value: *mut Fmi2Boolean) => GetBooleanStatus |i| {
+        let out = slice_mut(value, 1, "value")?;
+        out[0] = i.get_boolean_status(kind)? as Fmi2Boolean;
+        Ok(Status::Ok)
     }
 }
 
-/// # Safety
-/// FMI contract: `c` from `fmi2Instantiate`; `value` is writable.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetStringStatus(
-    c: Fmi2Component,
-    kind: c_int,
-    value: *mut *const c_char,
-) -> Fmi2Status {
-    // SAFETY: the FMI contract stated on this function: a live instance, valid pointers for the
-    // given lengths; each pointer is null-checked before use.
-    unsafe {
-        with_instance(c, Call::GetStringStatus, |i| {
-            slice_mut(value, 1, "value")?;
-            i.get_string_status(kind)?;
-            Ok(Status::Ok)
-        })
+export! {
+    /// # Safety
+    /// FMI contract: `c` from `fmi2Instantiate`; `value` is writable.
+    fn fmi2GetStringStatus(kind: c_int, value: *mut *const c_char) => GetStringStatus |i| {
+        slice_mut(value, 1, "value")?;
+        i.get_string_status(kind)?;
+        Ok(Status::Ok)
     }
 }
 

@@ -584,6 +584,23 @@ impl Instance {
         }
     }
 
+    /// A fixed parameter (variable `i`) can only be written before initialization ends.
+    fn check_fixed_writable(&self, i: usize) -> FmiResult<()> {
+        if matches!(
+            self.d.state,
+            State::Instantiated | State::InitializationMode
+        ) {
+            return Ok(());
+        }
+        let var = &self.table.vars[i];
+        Err(error(format!(
+            "{} (value reference {}) is a fixed parameter and cannot be changed after initialization (state {})",
+            var.name,
+            var.vr,
+            self.d.state.name()
+        )))
+    }
+
     /// Check that variable `i` may be written with `v` now.
     fn check_write(&self, i: usize, v: f64) -> FmiResult<()> {
         let var = &self.table.vars[i];
@@ -600,17 +617,7 @@ impl Instance {
             ))),
             Causality::Input => Ok(()),
             Causality::Parameter => {
-                if !matches!(
-                    self.d.state,
-                    State::Instantiated | State::InitializationMode
-                ) {
-                    return Err(error(format!(
-                        "{} (value reference {}) is a fixed parameter and cannot be changed after initialization (state {})",
-                        var.name,
-                        var.vr,
-                        self.d.state.name()
-                    )));
-                }
+                self.check_fixed_writable(i)?;
                 let below = var.min.is_some_and(|m| v < m);
                 let above = var.max.is_some_and(|m| v > m);
                 let fractional = var.ty == VarType::Integer && v.fract() != 0.0;
@@ -695,16 +702,7 @@ impl Instance {
                     var.name
                 )));
             }
-            if !matches!(
-                self.d.state,
-                State::Instantiated | State::InitializationMode
-            ) {
-                return Err(error(format!(
-                    "{} (value reference {r}) is a fixed parameter and cannot be changed after initialization (state {})",
-                    var.name,
-                    self.d.state.name()
-                )));
-            }
+            self.check_fixed_writable(i)?;
         }
         for (k, &r) in vr.iter().enumerate() {
             if let Binding::ExcitationFile(m) = self.table.vars[r as usize - 1].binding {

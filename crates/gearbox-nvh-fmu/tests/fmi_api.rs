@@ -7,6 +7,21 @@ use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::ptr::{null, null_mut};
 use test_support::fmi as fmi_common;
 
+/// A benchmark instance at `speed` rpm, initialized.
+fn started(api: &Api, speed: f64) -> Fmu<'_> {
+    let f = Fmu::new(api);
+    assert_eq!(f.set1("op_speed", speed), OK);
+    f.init();
+    f
+}
+
+/// Steps `steps` of length `h` from `steps.start * h`, each returning fmi2OK.
+fn run(f: &Fmu, steps: std::ops::Range<usize>, h: f64) {
+    for n in steps {
+        assert_eq!(f.step(n as f64 * h, h), OK);
+    }
+}
+
 #[test]
 fn exports_exactly_the_fmi2_cosimulation_functions() {
     let api = Api::load();
@@ -42,13 +57,9 @@ fn exports_exactly_the_fmi2_cosimulation_functions() {
 #[test]
 fn runs_the_benchmark_through_the_c_api() {
     let api = Api::load();
-    let f = Fmu::new(&api);
-    assert_eq!(f.set1("op_speed", 3000.0), OK);
-    f.init();
+    let f = started(&api, 3000.0);
     let h = 1e-4;
-    for n in 0..100 {
-        assert_eq!(f.step(n as f64 * h, h), OK);
-    }
+    run(&f, 0..100, h);
     let u = f.get1("hsg_panel_u");
     assert!(u.is_finite());
     assert_eq!(f.get1("op_speed"), 3000.0);
@@ -493,22 +504,16 @@ fn fmu_state_get_set_serialize_deserialize() {
     let f = Fmu::new(&api);
     f.init();
     let h = 1e-4;
-    for n in 0..10 {
-        assert_eq!(f.step(n as f64 * h, h), OK);
-    }
+    run(&f, 0..10, h);
     let mut st: *mut c_void = null_mut();
     unsafe { assert_eq!((api.get_fmu_state)(f.c, &mut st), OK) };
     let saved = f.save();
-    for n in 10..30 {
-        assert_eq!(f.step(n as f64 * h, h), OK);
-    }
+    run(&f, 10..30, h);
     let reference = f.outputs();
     // set state: continue from step 10 again
     unsafe { assert_eq!((api.set_fmu_state)(f.c, st), OK) };
     assert_eq!(f.step(30.0 * h, h), ERROR); // time is back at 10 h
-    for n in 10..30 {
-        assert_eq!(f.step(n as f64 * h, h), OK);
-    }
+    run(&f, 10..30, h);
     assert_eq!(bits(&f.outputs()), bits(&reference));
     // overwrite an existing state in place, then free it
     unsafe {
@@ -519,9 +524,7 @@ fn fmu_state_get_set_serialize_deserialize() {
     // deserialize into a fresh instance
     let g = Fmu::new(&api);
     assert_eq!(g.load_state(&saved), OK);
-    for n in 10..30 {
-        assert_eq!(g.step(n as f64 * h, h), OK);
-    }
+    run(&g, 10..30, h);
     assert_eq!(bits(&g.outputs()), bits(&reference));
     // corrupted or foreign bytes are refused
     let mut bad = saved.clone();
@@ -559,9 +562,7 @@ fn child_process_continues_a_serialized_state() {
     let g = Fmu::new(&api);
     assert_eq!(g.load_state(&bytes), OK);
     let h = 1e-4;
-    for n in 10..40 {
-        assert_eq!(g.step(n as f64 * h, h), OK);
-    }
+    run(&g, 10..40, h);
     let out: Vec<String> = bits(&g.outputs()).iter().map(|b| b.to_string()).collect();
     std::fs::write(format!("{}.out", path.to_string_lossy()), out.join(",")).unwrap();
 }
@@ -569,20 +570,14 @@ fn child_process_continues_a_serialized_state() {
 #[test]
 fn state_restored_in_another_process_continues_bit_identically() {
     let api = Api::load();
-    let f = Fmu::new(&api);
-    assert_eq!(f.set1("op_speed", 2500.0), OK);
-    f.init();
+    let f = started(&api, 2500.0);
     let h = 1e-4;
-    for n in 0..10 {
-        assert_eq!(f.step(n as f64 * h, h), OK);
-    }
+    run(&f, 0..10, h);
     let dir = std::env::temp_dir().join(format!("gnvh-state-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("state.bin");
     std::fs::write(&path, f.save()).unwrap();
-    for n in 10..40 {
-        assert_eq!(f.step(n as f64 * h, h), OK);
-    }
+    run(&f, 10..40, h);
     let want: Vec<String> = bits(&f.outputs()).iter().map(|b| b.to_string()).collect();
     let status = std::process::Command::new(std::env::current_exe().unwrap())
         .args([
@@ -678,9 +673,7 @@ fn communication_steps_from_1e_7_s_to_the_whole_run_with_resynchronisation() {
     let f = Fmu::new(&api);
     f.init();
     let h = 1e-7;
-    for n in 0..1000 {
-        assert_eq!(f.step(n as f64 * h, h), OK);
-    }
+    run(&f, 0..1000, h);
     // accumulated master time (t += h) drifts from n*h: accepted and re-synchronised
     let g = Fmu::new(&api);
     g.init();
