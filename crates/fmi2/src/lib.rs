@@ -16,4 +16,7 @@ pub use logging::{Categories, LogCategory, LogSink};
 pub use registry::StateRegistry;
 pub use state::{Call, State};
 pub use status::{discard, error, FmiError, FmiResult, Status};
-pub use variable::{check_attributes, Causality, Initial, IntegerType, VarType, Variability};
+pub use variable::{
+    check_attributes, check_table, resolve, Causality, Initial, IntegerType, ScalarVariable,
+    VarType, Variability,
+};

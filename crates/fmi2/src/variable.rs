@@ -1,5 +1,7 @@
 //! Typed attributes of a scalar variable and the legal combinations of FMI 2.0 (section 2.2.7,
-//! the table of causality, variability and initial).
+//! the table of causality, variability and initial), scalar variables and their tables.
+
+use crate::status::{error, FmiResult};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Causality {
@@ -136,6 +138,99 @@ pub fn check_attributes(
     Ok(())
 }
 
+/// A scalar variable with its typed attributes; `B` is what the FMU binds it to (the model's
+/// own business). Value references are the 1-based position in a table of them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScalarVariable<B> {
+    pub vr: u32,
+    pub name: String,
+    pub description: String,
+    pub causality: Causality,
+    pub variability: Variability,
+    /// `None`: the attribute is not written (inputs).
+    pub initial: Option<Initial>,
+    pub ty: VarType,
+    pub unit: &'static str,
+    /// Start value (parameters and inputs, Booleans as 0/1); outputs have none. String
+    /// variables use `start_string`.
+    pub start: Option<f64>,
+    /// Start value of a String variable.
+    pub start_string: Option<String>,
+    /// Inclusive range of legal values.
+    pub min: Option<f64>,
+    pub max: Option<f64>,
+    /// A written value must be > 0.
+    pub positive: bool,
+    /// The declared Integer type (its range is `min`/`max`).
+    pub declared_type: Option<&'static IntegerType>,
+    pub binding: B,
+}
+
+impl<B> ScalarVariable<B> {
+    /// The legal-combination check ([`check_attributes`]) and a declared type whose range is
+    /// the variable's.
+    pub fn check(&self) -> Result<(), String> {
+        let has_start = self.start.is_some() || self.start_string.is_some();
+        check_attributes(
+            self.causality,
+            self.variability,
+            self.initial,
+            self.ty,
+            has_start,
+        )
+        .map_err(|e| format!("{}: {e}", self.name))?;
+        if let Some(t) = self.declared_type {
+            let range = (Some(f64::from(t.min)), t.max.map(f64::from));
+            if self.ty != VarType::Integer || (self.min, self.max) != range {
+                return Err(format!(
+                    "{}: range differs from its type {}",
+                    self.name, t.name
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Check a table: value references are positions, names are unique, every variable passes
+/// [`ScalarVariable::check`].
+pub fn check_table<B>(vars: &[ScalarVariable<B>]) -> Result<(), String> {
+    for (i, v) in vars.iter().enumerate() {
+        if v.vr as usize != i + 1 {
+            return Err(format!(
+                "{}: value reference {} is not its position",
+                v.name, v.vr
+            ));
+        }
+        v.check()?;
+    }
+    let mut names: Vec<&str> = vars.iter().map(|v| v.name.as_str()).collect();
+    names.sort_unstable();
+    match names.windows(2).find(|w| w[0] == w[1]) {
+        Some(w) => Err(format!("{} is declared twice", w[0])),
+        None => Ok(()),
+    }
+}
+
+/// The variable of a value reference.
+pub fn by_vr<B>(vars: &[ScalarVariable<B>], vr: u32) -> Option<&ScalarVariable<B>> {
+    (vr as usize).checked_sub(1).and_then(|i| vars.get(i))
+}
+
+/// Value dispatch: the index of the variable `vr` names, if it has type `ty`.
+pub fn resolve<B>(vars: &[ScalarVariable<B>], vr: u32, ty: VarType) -> FmiResult<usize> {
+    let v = by_vr(vars, vr).ok_or_else(|| error(format!("unknown value reference {vr}")))?;
+    if v.ty != ty {
+        return Err(error(format!(
+            "value reference {vr} ({}) is {}, not {}",
+            v.name,
+            v.ty.as_str(),
+            ty.as_str()
+        )));
+    }
+    Ok(vr as usize - 1)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -176,6 +271,65 @@ mod tests {
             VarType::Integer,
             true
         ));
+    }
+
+    fn var(name: &str, ty: VarType, t: Option<&'static IntegerType>) -> ScalarVariable<()> {
+        ScalarVariable {
+            vr: 1,
+            name: name.into(),
+            description: String::new(),
+            causality: C::Parameter,
+            variability: V::Fixed,
+            initial: Some(Initial::Exact),
+            ty,
+            unit: "",
+            start: Some(0.0),
+            start_string: None,
+            min: t.map(|t| f64::from(t.min)),
+            max: t.and_then(|t| t.max.map(f64::from)),
+            positive: false,
+            declared_type: t,
+            binding: (),
+        }
+    }
+
+    const CODE: IntegerType = IntegerType {
+        name: "Code",
+        description: "",
+        min: 0,
+        max: Some(2),
+    };
+
+    #[test]
+    fn tables_and_dispatch() {
+        let mut a = var("a", VarType::Real, None);
+        let mut b = var("b", VarType::Integer, Some(&CODE));
+        b.vr = 2;
+        check_table(&[a.clone(), b.clone()]).unwrap();
+        assert_eq!(
+            resolve(&[a.clone(), b.clone()], 2, VarType::Integer).unwrap(),
+            1
+        );
+        let e = resolve(&[a.clone(), b.clone()], 2, VarType::Real).unwrap_err();
+        assert!(
+            e.message.contains("(b) is Integer, not Real"),
+            "{}",
+            e.message
+        );
+        assert!(resolve(&[a.clone()], 0, VarType::Real).is_err());
+        assert!(by_vr(&[a.clone()], 2).is_none());
+        // a name twice, a vr out of place, a range that is not its type's
+        b.name = "a".into();
+        assert!(check_table(&[a.clone(), b.clone()])
+            .unwrap_err()
+            .contains("declared twice"));
+        b.name = "b".into();
+        b.max = None;
+        assert!(check_table(&[a.clone(), b.clone()])
+            .unwrap_err()
+            .contains("range"));
+        a.vr = 3;
+        assert!(check_table(&[a]).is_err());
     }
 
     #[test]

@@ -496,19 +496,7 @@ impl Instance {
     // ----- get and set ----------------------------------------------------------------------
 
     fn var(&self, vr: u32, ty: VarType) -> FmiResult<usize> {
-        let v = self
-            .table
-            .get(vr)
-            .ok_or_else(|| error(format!("unknown value reference {vr}")))?;
-        if v.ty != ty {
-            return Err(error(format!(
-                "value reference {vr} ({}) is {}, not {}",
-                v.name,
-                v.ty.as_str(),
-                ty.as_str()
-            )));
-        }
-        Ok(vr as usize - 1)
+        fmi2_cs::resolve(&self.table.vars, vr, ty)
     }
 
     fn value(&mut self, i: usize) -> FmiResult<f64> {

@@ -12,7 +12,7 @@
 //! controls among them), outputs, then the excitation parameters of each mesh (`<mesh>_excitation_source`,
 //! `<mesh>_excitation_file`; appended last so the earlier references did not move).
 
-use fmi2_cs::IntegerType;
+use fmi2_cs::{IntegerType, ScalarVariable};
 use gearbox_nvh::model::params::{self, Target};
 use gearbox_nvh::model::Model;
 use gearbox_nvh::transient::{Input, Role, Simulator, ValueKind};
@@ -102,30 +102,8 @@ pub enum DerivativeSource {
     Difference,
 }
 
-#[derive(Debug, Clone, PartialEq)]
-pub struct Variable {
-    pub vr: u32,
-    pub name: String,
-    pub description: String,
-    pub causality: Causality,
-    pub variability: Variability,
-    /// `None`: the attribute is not written (inputs).
-    pub initial: Option<Initial>,
-    pub ty: VarType,
-    pub unit: &'static str,
-    /// Start value (parameters and inputs); outputs have none. String variables use
-    /// `start_string`.
-    pub start: Option<f64>,
-    /// Start value of a String variable.
-    pub start_string: Option<String>,
-    pub min: Option<f64>,
-    pub max: Option<f64>,
-    /// A written value must be > 0.
-    pub positive: bool,
-    /// The declared Integer type (its range is `min`/`max`).
-    pub declared_type: Option<&'static IntegerType>,
-    pub binding: Binding,
-}
+/// A variable of the FMU: the generic attributes and what it reads and writes.
+pub type Variable = ScalarVariable<Binding>;
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct VariableTable {
@@ -285,34 +263,15 @@ impl VariableTable {
         }
     }
 
-    /// Check the table as FMI 2.0 requires: unique names, legal attribute combinations
-    /// (`fmi2_cs::check_attributes`), and declared types whose range is the variable's.
+    /// Check the table as FMI 2.0 requires: unique names, legal attribute combinations and
+    /// declared types whose range is the variable's (`fmi2_cs::check_table`).
     pub fn check(&self) -> Result<(), String> {
-        let mut names: Vec<&str> = self.vars.iter().map(|v| v.name.as_str()).collect();
-        names.sort_unstable();
-        if let Some(w) = names.windows(2).find(|w| w[0] == w[1]) {
-            return Err(format!("{} is declared twice", w[0]));
-        }
-        for v in &self.vars {
-            let has_start = v.start.is_some() || v.start_string.is_some();
-            fmi2_cs::check_attributes(v.causality, v.variability, v.initial, v.ty, has_start)
-                .map_err(|e| format!("{}: {e}", v.name))?;
-            if let Some(t) = v.declared_type {
-                let range = (Some(f64::from(t.min)), t.max.map(f64::from));
-                if v.ty != VarType::Integer || (v.min, v.max) != range {
-                    return Err(format!(
-                        "{}: range differs from its type {}",
-                        v.name, t.name
-                    ));
-                }
-            }
-        }
-        Ok(())
+        fmi2_cs::check_table(&self.vars)
     }
 
     /// The variable of a value reference.
     pub fn get(&self, vr: u32) -> Option<&Variable> {
-        (vr as usize).checked_sub(1).and_then(|i| self.vars.get(i))
+        fmi2_cs::variable::by_vr(&self.vars, vr)
     }
 
     pub fn by_name(&self, name: &str) -> Option<&Variable> {
