@@ -20,6 +20,10 @@
 //!   the instance stays in initialization mode, where the master may fix the parameter.
 //! - Parameters are validated as a whole model (model-file checks) when initialization needs
 //!   the simulator (fmi2ExitInitializationMode or a get of an output in initialization mode).
+//! - The simulator is the only owner of the input values (from instantiation on; before the
+//!   real one is built a simulator of the model file holds them).
+//! - An FMU state is self-contained: it carries the model file with its values and the
+//!   descriptors the simulator runs with, so restoring one never reads a file.
 
 use crate::description::{self, MAX_OUTPUT_DERIVATIVE_ORDER};
 use crate::state::{Call, State};
