@@ -11,6 +11,7 @@
 
 pub mod analysis;
 pub mod benchmark;
+pub mod codec;
 pub mod excitation;
 pub mod linalg;
 pub mod model;

@@ -62,3 +62,13 @@ impl Signal {
         self.v.is_finite() && self.d1.is_finite() && self.d2.is_finite()
     }
 }
+
+/// A signal in a serialized state: value, derivatives, start time.
+impl crate::codec::Codec for Signal {
+    fn visit<V: crate::codec::Visitor>(&mut self, v: &mut V) -> Result<(), String> {
+        self.v.visit(v)?;
+        self.d1.visit(v)?;
+        self.d2.visit(v)?;
+        self.t0.visit(v)
+    }
+}

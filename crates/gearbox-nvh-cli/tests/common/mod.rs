@@ -3,7 +3,7 @@
 #![allow(dead_code)]
 
 use gearbox_nvh::model::{Model, BENCHMARK_JSON};
-use gearbox_nvh::transient::{Input, Simulator, SolverOptions};
+use gearbox_nvh::transient::{Input, Simulator};
 use gearbox_nvh_cli::package::{write_fmu, FmuContents};
 use std::path::{Path, PathBuf};
 
@@ -48,11 +48,7 @@ pub fn benchmark_fmu(dir: &Path) -> PathBuf {
 /// initialization: the FMU's solver options, every input once in table order at its start
 /// value, the speed at `rpm` (the master's value).
 pub fn simulator_as_the_fmu_starts(model: &Model, rpm: f64) -> Simulator {
-    let mut sim = Simulator::new(
-        model,
-        &gearbox_nvh_fmu::instance::solver_options(model, &SolverOptions::default()),
-    )
-    .unwrap();
+    let mut sim = Simulator::new(model, &gearbox_nvh_fmu::instance::solver_options(model)).unwrap();
     sim.set_time(0.0);
     for s in Simulator::input_specs(model) {
         let v = if s.input == Input::Speed {
