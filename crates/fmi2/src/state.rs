@@ -53,9 +53,23 @@ impl State {
     }
 }
 
-/// Every exported function that takes an instance.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Call {
+/// Declares [`Call`] and [`Call::ALL`] from one list.
+macro_rules! calls {
+    ($($name:ident),* $(,)?) => {
+        /// Every exported function that takes an instance.
+        #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+        pub enum Call {
+            $($name,)*
+        }
+
+        impl Call {
+            /// Every call, in declaration order.
+            pub const ALL: &'static [Call] = &[$(Call::$name,)*];
+        }
+    };
+}
+
+calls! {
     SetDebugLogging,
     FreeInstance,
     SetupExperiment,
@@ -248,40 +262,7 @@ mod tests {
 
     #[test]
     fn every_call_is_in_the_table() {
-        use Call::*;
-        let all = [
-            SetDebugLogging,
-            FreeInstance,
-            SetupExperiment,
-            EnterInitializationMode,
-            ExitInitializationMode,
-            Terminate,
-            Reset,
-            GetReal,
-            GetInteger,
-            GetBoolean,
-            GetString,
-            SetReal,
-            SetInteger,
-            SetBoolean,
-            SetString,
-            GetFmuState,
-            SetFmuState,
-            FreeFmuState,
-            SerializedFmuStateSize,
-            SerializeFmuState,
-            DeSerializeFmuState,
-            GetDirectionalDerivative,
-            SetRealInputDerivatives,
-            GetRealOutputDerivatives,
-            DoStep,
-            CancelStep,
-            GetStatus,
-            GetRealStatus,
-            GetIntegerStatus,
-            GetBooleanStatus,
-            GetStringStatus,
-        ];
+        let all = Call::ALL.iter().copied();
         for c in all {
             assert!(TABLE.iter().any(|e| e.0 == c), "{c:?}");
         }

@@ -334,68 +334,30 @@ mod tests {
 
     #[test]
     fn illegal_combinations() {
-        let bad = |c, v, i, t, s| check_attributes(c, v, i, t, s).is_err();
-        // parameters are fixed or tunable, with initial exact
-        assert!(bad(
-            C::Parameter,
-            V::Continuous,
-            Some(Initial::Exact),
-            VarType::Real,
-            true
-        ));
-        assert!(bad(
-            C::Parameter,
-            V::Fixed,
-            Some(Initial::Calculated),
-            VarType::Real,
-            false
-        ));
-        // inputs have no initial attribute and need a start
-        assert!(bad(
-            C::Input,
-            V::Continuous,
-            Some(Initial::Exact),
-            VarType::Real,
-            true
-        ));
-        assert!(bad(C::Input, V::Continuous, None, VarType::Real, false));
-        assert!(bad(C::Input, V::Fixed, None, VarType::Real, true));
-        // continuous is Real only
-        assert!(bad(
-            C::Output,
-            V::Continuous,
-            Some(Initial::Calculated),
-            VarType::Integer,
-            false
-        ));
-        // calculated outputs have no start, exact ones need one
-        assert!(bad(
-            C::Output,
-            V::Continuous,
-            Some(Initial::Calculated),
-            VarType::Real,
-            true
-        ));
-        assert!(bad(
-            C::Output,
-            V::Discrete,
-            Some(Initial::Exact),
-            VarType::Integer,
-            false
-        ));
-        assert!(bad(
-            C::Output,
-            V::Fixed,
-            Some(Initial::Exact),
-            VarType::Real,
-            true
-        ));
-        assert!(bad(
-            C::Parameter,
-            V::Fixed,
-            Some(Initial::Exact),
-            VarType::Real,
-            false
-        ));
+        use Initial::{Calculated, Exact};
+        use VarType::{Integer, Real};
+        // (causality, variability, initial, type, has a start value): each one is refused.
+        let illegal = [
+            // parameters are fixed or tunable, with initial exact and a start
+            (C::Parameter, V::Continuous, Some(Exact), Real, true),
+            (C::Parameter, V::Fixed, Some(Calculated), Real, false),
+            (C::Parameter, V::Fixed, Some(Exact), Real, false),
+            // inputs have no initial attribute and need a start
+            (C::Input, V::Continuous, Some(Exact), Real, true),
+            (C::Input, V::Continuous, None, Real, false),
+            (C::Input, V::Fixed, None, Real, true),
+            // continuous is Real only
+            (C::Output, V::Continuous, Some(Calculated), Integer, false),
+            // calculated outputs have no start, exact ones need one
+            (C::Output, V::Continuous, Some(Calculated), Real, true),
+            (C::Output, V::Discrete, Some(Exact), Integer, false),
+            (C::Output, V::Fixed, Some(Exact), Real, true),
+        ];
+        for (c, v, i, t, start) in illegal {
+            assert!(
+                check_attributes(c, v, i, t, start).is_err(),
+                "{c:?} {v:?} {i:?} {t:?} start {start}"
+            );
+        }
     }
 }

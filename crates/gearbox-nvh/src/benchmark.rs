@@ -236,54 +236,18 @@ fn variability_rows(
     let vars = benchmark_variations();
     let idx = |name: &str| vars.iter().position(|v| v.name == name).unwrap_or(0);
     let oat = |name: &str, f: f64| one_at_a_time(model, &vars, idx(name), f, 3000.0, 1);
-    rows.push(Row::new(
-        "oat_force_lo",
-        "force x0.8",
-        "dB",
-        70.01,
-        5e-3,
-        oat("force", 0.8)?,
-    ));
-    rows.push(Row::new(
-        "oat_force_hi",
-        "force x1.2",
-        "dB",
-        73.53,
-        5e-3,
-        oat("force", 1.2)?,
-    ));
-    rows.push(Row::new(
-        "oat_damp_lo",
-        "damping scale x0.75",
-        "dB",
-        73.45,
-        5e-3,
-        oat("damping", 0.75)?,
-    ));
-    rows.push(Row::new(
-        "oat_damp_hi",
-        "damping scale x1.25",
-        "dB",
-        70.56,
-        5e-3,
-        oat("damping", 1.25)?,
-    ));
-    rows.push(Row::new(
-        "oat_k34_lo",
-        "k34 x0.8",
-        "dB",
-        58.79,
-        5e-3,
-        oat("k34", 0.8)?,
-    ));
-    rows.push(Row::new(
-        "oat_k34_hi",
-        "k34 x1.2",
-        "dB",
-        59.89,
-        5e-3,
-        oat("k34", 1.2)?,
-    ));
+    // One-at-a-time variations of the seed's table: (id, label, paper value, variation, factor).
+    let oat_rows = [
+        ("oat_force_lo", "force x0.8", 70.01, "force", 0.8),
+        ("oat_force_hi", "force x1.2", 73.53, "force", 1.2),
+        ("oat_damp_lo", "damping scale x0.75", 73.45, "damping", 0.75),
+        ("oat_damp_hi", "damping scale x1.25", 70.56, "damping", 1.25),
+        ("oat_k34_lo", "k34 x0.8", 58.79, "k34", 0.8),
+        ("oat_k34_hi", "k34 x1.2", 59.89, "k34", 1.2),
+    ];
+    for (id, label, paper, name, factor) in oat_rows {
+        rows.push(Row::new(id, label, "dB", paper, 5e-3, oat(name, factor)?));
+    }
     let mc = monte_carlo(
         model,
         &vars,

@@ -9,6 +9,9 @@
 //! - Robertson's chemical kinetics (Hairer and Wanner, Solving ODEs II, section IV.1): the
 //!   reference solution at t = 40 and the conservation y1 + y2 + y3 = 1.
 //! - A harmonic oscillator with a root function: the roots of cos t lie at pi/2 + k pi.
+// Published reference values are quoted with all their digits.
+#![allow(clippy::excessive_precision)]
+
 use gearbox_nvh::ode::{Method, OdeSystem, Solver, Step};
 
 struct Problem<F: Fn(f64, &[f64], &mut [f64])> {
@@ -20,7 +23,7 @@ struct Problem<F: Fn(f64, &[f64], &mut [f64])> {
 }
 
 impl<F: Fn(f64, &[f64], &mut [f64])> OdeSystem for Problem<F> {
-    fn len(&self) -> usize {
+    fn dim(&self) -> usize {
         self.atol.len()
     }
     fn atol(&self) -> &[f64] {

@@ -352,7 +352,7 @@ fn check_operating(c: &mut Checker, model: &ModelFile, coords: &HashMap<String, 
 
 fn check_solver(c: &mut Checker, s: &Solver) {
     for (field, why) in s.problems() {
-        c.fail(&format!("solver.{field}"), why);
+        c.fail(format!("solver.{field}"), why);
     }
 }
 

@@ -17,12 +17,12 @@ use std::fmt;
 
 /// A first-order system with error weights and root functions (contact boundaries).
 pub trait OdeSystem {
-    /// Length of the state vector.
-    fn len(&self) -> usize;
+    /// Dimension of the state vector.
+    fn dim(&self) -> usize;
     /// The first `n_err()` components are under error control; the rest are quadratures of
     /// them (work integrals) that the right-hand side does not read.
     fn n_err(&self) -> usize {
-        self.len()
+        self.dim()
     }
     /// Absolute and relative tolerance per component (at least `n_err()` of each).
     fn atol(&self) -> &[f64];

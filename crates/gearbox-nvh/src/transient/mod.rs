@@ -293,22 +293,19 @@ impl Simulator {
             v[k - 3].derivative = Some(k - 2);
             v[k - 2].derivative = Some(k - 1);
         }
-        for m in &spec.meshes {
-            v.push(real(
-                &format!("{}_dte", m.name),
+        let mesh_reals = [
+            (
+                "dte",
                 "m",
                 "mesh compression delta (dynamic transmission error)",
-            ));
-            v.push(real(
-                &format!("{}_x_rel", m.name),
-                "m",
-                "relative mesh displacement x = delta - e",
-            ));
-            v.push(real(
-                &format!("{}_mesh_force", m.name),
-                "N",
-                "mesh force F_m",
-            ));
+            ),
+            ("x_rel", "m", "relative mesh displacement x = delta - e"),
+            ("mesh_force", "N", "mesh force F_m"),
+        ];
+        for m in &spec.meshes {
+            for (suffix, unit, description) in mesh_reals {
+                v.push(real(&format!("{}_{suffix}", m.name), unit, description));
+            }
             v.push(integer(
                 &format!("{}_contact", m.name),
                 "1 drive flank, 0 free flight, -1 back flank",

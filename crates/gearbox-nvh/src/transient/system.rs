@@ -778,7 +778,7 @@ impl System {
 /// The solvers see the system in its current contact mode: its roots are the contact
 /// boundaries and the no-pull switch of each mesh.
 impl crate::ode::OdeSystem for System {
-    fn len(&self) -> usize {
+    fn dim(&self) -> usize {
         self.layout.len
     }
 
