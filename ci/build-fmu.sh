@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Build the FMU's shared library against the glibc 2.17 baseline with cargo-zigbuild (zig from
 # the `ziglang` PyPI package in .venv, see ci/setup-python.sh) and package the default model as
-# target/fmu/GearboxNVH.fmu (tests/fmi_glibc.rs checks it). Honours CARGO_TARGET_DIR.
+# target/fmu/GearboxNVH.fmu (crates/gearbox-nvh-cli/tests/fmi_glibc.rs checks it). Honours CARGO_TARGET_DIR.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export PATH="$PWD/.venv/bin:$PATH"

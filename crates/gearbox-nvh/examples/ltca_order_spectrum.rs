@@ -216,7 +216,7 @@ fn draw(
     rpm: f64,
     f0: f64,
 ) -> Result<(), Box<dyn std::error::Error>> {
-    // The binary registers the embedded DejaVu font in src/cli/plot.rs; an example cannot use
+    // The binary registers the embedded DejaVu font in crates/gearbox-nvh-cli/src/cli/plot.rs; an example cannot use
     // that module, so it registers the font itself.
     let _ = plotters::style::register_font(
         "sans-serif",

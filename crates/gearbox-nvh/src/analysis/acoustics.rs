@@ -33,8 +33,3 @@ pub fn receiver_pressure(
 pub fn spl_of_peak(peak: f64) -> f64 {
     20.0 * (peak / (2f64.sqrt() * P_REF)).log10()
 }
-
-/// Level of an RMS pressure, dB re 20 uPa.
-pub fn spl_of_rms(rms: f64) -> f64 {
-    20.0 * (rms / P_REF).log10()
-}

@@ -50,11 +50,6 @@ impl ModelError {
             _ => &[],
         }
     }
-
-    /// True when some error names exactly this field path.
-    pub fn names_path(&self, path: &str) -> bool {
-        self.field_errors().iter().any(|e| e.path == path)
-    }
 }
 
 impl fmt::Display for ModelError {
