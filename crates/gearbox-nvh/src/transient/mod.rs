@@ -175,14 +175,8 @@ pub struct Simulator {
     /// The adaptive driver with its stepper (DOP853 or TR-BDF2; the exponential method keeps
     /// its `f0` there).
     solver: Solver,
-    /// Propagators of the exponential method (its steps bypass `stepper`, which keeps `f0`).
-    expo: Option<Box<Exponential>>,
-    /// Exponential method: excitation at the Gauss nodes; the step start and the monomial
-    /// coefficients of the excitation.
-    w_nodes: Vec<f64>,
-    w_z: Vec<f64>,
-    /// Exponential method: each mesh at zero deflection at each node.
-    node_exc: Vec<system::MeshRest>,
+    /// The exponential method with its buffers (its steps bypass the solver, which keeps `f0`).
+    expo: Option<Box<ExponentialRun>>,
     t: f64,
     y: Vec<f64>,
     /// Scratch state for dense output and events.
@@ -202,6 +196,29 @@ pub struct Simulator {
     /// theta_p when the speed input was last set: theta_p is pinned to the exact integral of
     /// the speed polynomial after every step, so rounding does not accumulate in the phase.
     theta_anchor: f64,
+}
+
+/// The exponential method of one simulator: the propagators and the buffers of its steps.
+#[derive(Debug, Clone)]
+struct ExponentialRun {
+    prop: Exponential,
+    /// Excitation of each mesh at each Gauss node.
+    w_nodes: Vec<f64>,
+    /// The step start and the monomial coefficients of the excitation.
+    w_z: Vec<f64>,
+    /// Each mesh at zero deflection at each node.
+    node_exc: Vec<system::MeshRest>,
+}
+
+impl ExponentialRun {
+    fn new(prop: Exponential, n: usize, meshes: usize) -> ExponentialRun {
+        ExponentialRun {
+            prop,
+            w_nodes: vec![0.0; exponential::Q * meshes],
+            w_z: vec![0.0; 2 * n + exponential::Q * meshes],
+            node_exc: vec![system::MeshRest::default(); exponential::Q * meshes],
+        }
+    }
 }
 
 impl Simulator {
@@ -406,15 +423,16 @@ impl Simulator {
                     kind: SimErrorKind::Method,
                     reason: format!("the exponential method needs a linear model: {why}"),
                 })?;
-                Some(Box::new(Exponential::new(a, b)))
+                Some(Box::new(ExponentialRun::new(
+                    Exponential::new(a, b),
+                    sys.n(),
+                    sys.meshes.len(),
+                )))
             }
             _ => None,
         };
         let mut s = Simulator {
             expo,
-            w_nodes: vec![0.0; exponential::Q * sys.meshes.len()],
-            node_exc: vec![system::MeshRest::default(); exponential::Q * sys.meshes.len()],
-            w_z: vec![0.0; 2 * sys.n() + exponential::Q * sys.meshes.len()],
             model: model.clone(),
             options: options.clone(),
             solver,
@@ -436,7 +454,7 @@ impl Simulator {
         };
         if let Some(e) = s.expo.as_mut() {
             let ac = &s.acoustics;
-            e.set_output(|a| ac.source(a));
+            e.prop.set_output(|a| ac.source(a));
         }
         s.start_from_static_state();
         Ok(s)
@@ -569,7 +587,9 @@ impl Simulator {
                     let mut e = Exponential::new(a, b);
                     let ac = &self.acoustics;
                     e.set_output(|a| ac.source(a));
-                    self.expo = Some(Box::new(e));
+                    if let Some(run) = self.expo.as_mut() {
+                        run.prop = e;
+                    }
                 }
                 Err(why) => {
                     self.sys.meshes[mesh] = before;
@@ -926,7 +946,7 @@ impl Simulator {
             .max(1.0);
         let h = span / m;
         if let Some(e) = self.expo.as_mut() {
-            e.prepare(h);
+            e.prop.prepare(h);
         }
         let t_start = self.t;
         for k in 1..=m as u64 {
@@ -941,9 +961,11 @@ impl Simulator {
 
     /// One exponential step from `self.t` to `t1` (the propagators are prepared).
     fn exponential_step(&mut self, t1: f64) {
-        let Some(ex) = self.expo.take() else { return };
+        let Some(mut ex) = self.expo.take() else {
+            return;
+        };
         let (t0, h) = (self.t, t1 - self.t);
-        let (n, nm, acc) = (self.sys.n(), ex.meshes(), self.sys.layout.acc);
+        let (n, nm, acc) = (self.sys.n(), ex.prop.meshes(), self.sys.layout.acc);
         // Excitation at the nodes: a zero structure state carrying theta_p.
         self.y_ev.fill(0.0);
         let mut theta = [0.0; exponential::Q];
@@ -955,12 +977,12 @@ impl Simulator {
             }
             for j in 0..nm {
                 let s = self.sys.mesh_at_rest(j, ti, &self.y_ev);
-                self.node_exc[i * nm + j] = s;
-                self.w_nodes[i * nm + j] = s.w;
+                ex.node_exc[i * nm + j] = s;
+                ex.w_nodes[i * nm + j] = s.w;
             }
         }
-        self.w_z[..2 * n].copy_from_slice(&self.y[..2 * n]);
-        ex.coefficients(&self.w_nodes, &mut self.w_z[2 * n..]);
+        ex.w_z[..2 * n].copy_from_slice(&self.y[..2 * n]);
+        ex.prop.coefficients(&ex.w_nodes, &mut ex.w_z[2 * n..]);
         // Work integrals (Gauss quadrature of the powers) and receiver source at the nodes.
         let mut work = [0.0; system::N_WORK];
         for (i, (c, wt)) in exponential::NODES
@@ -969,14 +991,14 @@ impl Simulator {
             .enumerate()
         {
             let ti = t0 + c * h;
-            ex.apply(i, &self.w_z, &mut self.y_ev);
-            let exc = &self.node_exc[i * nm..(i + 1) * nm];
+            ex.prop.apply(i, &ex.w_z, &mut self.y_ev);
+            let exc = &ex.node_exc[i * nm..(i + 1) * nm];
             let p = self.sys.linear_powers(&self.y_ev, exc);
             for (w, p) in work.iter_mut().zip(p) {
                 *w += wt * h * p;
             }
-            let w = self.w_nodes[i * nm..(i + 1) * nm].iter().copied();
-            let src = ex.output(&self.y_ev[..2 * n], w);
+            let w = ex.w_nodes[i * nm..(i + 1) * nm].iter().copied();
+            let src = ex.prop.output(&self.y_ev[..2 * n], w);
             let sv = self.acoustics.source(&self.y_ev[n..2 * n]);
             if let Some(it) = self.sys.layout.theta {
                 self.y_ev[it] = theta[i];
@@ -984,7 +1006,7 @@ impl Simulator {
             let period = self.period(ti, &self.y_ev);
             self.acoustics.advance(ti, src, sv, period);
         }
-        ex.apply(exponential::Q, &self.w_z, &mut self.y_ev);
+        ex.prop.apply(exponential::Q, &ex.w_z, &mut self.y_ev);
         self.expo = Some(ex);
         self.y[..2 * n].copy_from_slice(&self.y_ev[..2 * n]);
         for (y, w) in self.y[acc..].iter_mut().zip(work) {
@@ -1236,11 +1258,14 @@ impl Simulator {
         self.last_event.visit(v)?;
         self.stalled.visit(v)?;
         self.theta_anchor.visit(v)?;
-        let mut h = self.expo.as_ref().map_or(f64::NAN, |e| e.step_length());
+        let mut h = self
+            .expo
+            .as_ref()
+            .map_or(f64::NAN, |e| e.prop.step_length());
         h.visit(v)?;
         if let Some(e) = self.expo.as_mut() {
             if h > 0.0 && h.is_finite() {
-                e.set_step_length(h);
+                e.prop.set_step_length(h);
             }
         }
         let acoustics = &mut self.acoustics;
