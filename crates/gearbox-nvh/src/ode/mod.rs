@@ -198,12 +198,26 @@ pub enum Step {
     Root { t: f64, theta: f64 },
 }
 
-// One stepper per solver: the size difference costs nothing worth a Box.
-#[allow(clippy::large_enum_variant)]
-#[derive(Debug, Clone)]
-pub enum Stepper {
-    Dop853(dop853::Dop853),
-    TrBdf2(trbdf2::TrBdf2),
+/// An adaptive one-step method with an error estimate and dense output, FSAL: `f0()` holds
+/// `f(t, y)` at the step start. What [`Solver`] drives; each method owns its buffers.
+pub trait Integrator {
+    /// Order of the error estimate (for step-size control).
+    fn error_order(&self) -> f64;
+    fn f0(&self) -> &[f64];
+    fn f0_mut(&mut self) -> &mut [f64];
+    /// The candidate of the last attempt and `f` there.
+    fn y_new(&self) -> &[f64];
+    fn f_new(&self) -> &[f64];
+    /// One attempted step of size `h` from `(t, y)`.
+    fn attempt<S: OdeSystem>(&mut self, sys: &S, t: f64, y: &[f64], h: f64) -> Attempt;
+    /// Make the dense output of the attempted step available (before `accept`).
+    fn prepare_dense<S: OdeSystem>(&mut self, _sys: &S, _t: f64, _y: &[f64], _h: f64) {}
+    /// The state at fraction `theta` of the attempted step.
+    fn dense(&self, theta: f64, out: &mut [f64]);
+    /// The right-hand side changed discontinuously (contact mode, inputs).
+    fn invalidate(&mut self) {}
+    /// The candidate becomes the new step start.
+    fn accept(&mut self);
 }
 
 /// Outcome of an attempted step.
@@ -215,6 +229,79 @@ pub enum Attempt {
     NoConvergence,
 }
 
+impl Integrator for dop853::Dop853 {
+    fn error_order(&self) -> f64 {
+        8.0
+    }
+    fn f0(&self) -> &[f64] {
+        dop853::Dop853::f0(self)
+    }
+    fn f0_mut(&mut self) -> &mut [f64] {
+        dop853::Dop853::f0_mut(self)
+    }
+    fn y_new(&self) -> &[f64] {
+        dop853::Dop853::y_new(self)
+    }
+    fn f_new(&self) -> &[f64] {
+        dop853::Dop853::f_new(self)
+    }
+    fn attempt<S: OdeSystem>(&mut self, sys: &S, t: f64, y: &[f64], h: f64) -> Attempt {
+        Attempt::Error(dop853::Dop853::attempt(self, sys, t, y, h))
+    }
+    fn prepare_dense<S: OdeSystem>(&mut self, sys: &S, t: f64, y: &[f64], h: f64) {
+        dop853::Dop853::prepare_dense(self, sys, t, y, h);
+    }
+    fn dense(&self, theta: f64, out: &mut [f64]) {
+        dop853::Dop853::dense(self, theta, out);
+    }
+    fn accept(&mut self) {
+        dop853::Dop853::accept(self);
+    }
+}
+
+impl Integrator for trbdf2::TrBdf2 {
+    fn error_order(&self) -> f64 {
+        3.0
+    }
+    fn f0(&self) -> &[f64] {
+        trbdf2::TrBdf2::f0(self)
+    }
+    fn f0_mut(&mut self) -> &mut [f64] {
+        trbdf2::TrBdf2::f0_mut(self)
+    }
+    fn y_new(&self) -> &[f64] {
+        trbdf2::TrBdf2::y_new(self)
+    }
+    fn f_new(&self) -> &[f64] {
+        trbdf2::TrBdf2::f_new(self)
+    }
+    fn attempt<S: OdeSystem>(&mut self, sys: &S, t: f64, y: &[f64], h: f64) -> Attempt {
+        if !trbdf2::TrBdf2::attempt(self, sys, t, y, h) {
+            return Attempt::NoConvergence;
+        }
+        Attempt::Error(error_norm(sys, y, self.y_new(), self.err()))
+    }
+    fn dense(&self, theta: f64, out: &mut [f64]) {
+        trbdf2::TrBdf2::dense(self, theta, out);
+    }
+    fn invalidate(&mut self) {
+        trbdf2::TrBdf2::invalidate(self);
+    }
+    fn accept(&mut self) {
+        trbdf2::TrBdf2::accept(self);
+    }
+}
+
+/// The integrator a solver holds, chosen at run time by [`Method`] (an enum rather than a
+/// trait object: the methods are generic over the system).
+// One stepper per solver: the size difference costs nothing worth a Box.
+#[allow(clippy::large_enum_variant)]
+#[derive(Debug, Clone)]
+pub enum Stepper {
+    Dop853(dop853::Dop853),
+    TrBdf2(trbdf2::TrBdf2),
+}
+
 impl Stepper {
     /// The stepper of `method` for a state of `len` components, `n_err` under error control
     /// (the exponential method has its own driver; it keeps a DOP853 for `f0`).
@@ -224,81 +311,48 @@ impl Stepper {
             Method::Implicit => Stepper::TrBdf2(trbdf2::TrBdf2::new(len, n_err)),
         }
     }
+}
 
-    /// Order of the error estimate (for step-size control).
-    pub fn error_order(&self) -> f64 {
-        match self {
-            Stepper::Dop853(_) => 8.0,
-            Stepper::TrBdf2(_) => 3.0,
+/// Forwards every call to the chosen method.
+macro_rules! forward {
+    ($self:ident, $s:ident => $e:expr) => {
+        match $self {
+            Stepper::Dop853($s) => $e,
+            Stepper::TrBdf2($s) => $e,
         }
+    };
+}
+
+impl Integrator for Stepper {
+    fn error_order(&self) -> f64 {
+        forward!(self, s => s.error_order())
     }
-
-    pub fn f0_mut(&mut self) -> &mut [f64] {
-        match self {
-            Stepper::Dop853(s) => s.f0_mut(),
-            Stepper::TrBdf2(s) => s.f0_mut(),
-        }
+    fn f0(&self) -> &[f64] {
+        forward!(self, s => Integrator::f0(s))
     }
-
-    pub fn f0(&self) -> &[f64] {
-        match self {
-            Stepper::Dop853(s) => s.f0(),
-            Stepper::TrBdf2(s) => s.f0(),
-        }
+    fn f0_mut(&mut self) -> &mut [f64] {
+        forward!(self, s => Integrator::f0_mut(s))
     }
-
-    pub fn y_new(&self) -> &[f64] {
-        match self {
-            Stepper::Dop853(s) => s.y_new(),
-            Stepper::TrBdf2(s) => s.y_new(),
-        }
+    fn y_new(&self) -> &[f64] {
+        forward!(self, s => Integrator::y_new(s))
     }
-
-    pub fn f_new(&self) -> &[f64] {
-        match self {
-            Stepper::Dop853(s) => s.f_new(),
-            Stepper::TrBdf2(s) => s.f_new(),
-        }
+    fn f_new(&self) -> &[f64] {
+        forward!(self, s => Integrator::f_new(s))
     }
-
-    pub fn attempt<S: OdeSystem>(&mut self, sys: &S, t: f64, y: &[f64], h: f64) -> Attempt {
-        match self {
-            Stepper::Dop853(s) => Attempt::Error(s.attempt(sys, t, y, h)),
-            Stepper::TrBdf2(s) => {
-                if !s.attempt(sys, t, y, h) {
-                    return Attempt::NoConvergence;
-                }
-                Attempt::Error(error_norm(sys, y, s.y_new(), s.err()))
-            }
-        }
+    fn attempt<S: OdeSystem>(&mut self, sys: &S, t: f64, y: &[f64], h: f64) -> Attempt {
+        forward!(self, s => Integrator::attempt(s, sys, t, y, h))
     }
-
-    /// Make the dense output of the attempted step available (before `accept`).
-    pub fn prepare_dense<S: OdeSystem>(&mut self, sys: &S, t: f64, y: &[f64], h: f64) {
-        if let Stepper::Dop853(s) = self {
-            s.prepare_dense(sys, t, y, h);
-        }
+    fn prepare_dense<S: OdeSystem>(&mut self, sys: &S, t: f64, y: &[f64], h: f64) {
+        forward!(self, s => Integrator::prepare_dense(s, sys, t, y, h))
     }
-
-    pub fn dense(&self, theta: f64, out: &mut [f64]) {
-        match self {
-            Stepper::Dop853(s) => s.dense(theta, out),
-            Stepper::TrBdf2(s) => s.dense(theta, out),
-        }
+    fn dense(&self, theta: f64, out: &mut [f64]) {
+        forward!(self, s => Integrator::dense(s, theta, out))
     }
-
-    /// The right-hand side changed discontinuously (contact mode, inputs).
-    pub fn invalidate(&mut self) {
-        if let Stepper::TrBdf2(s) = self {
-            s.invalidate();
-        }
+    fn invalidate(&mut self) {
+        forward!(self, s => Integrator::invalidate(s))
     }
-
-    pub fn accept(&mut self) {
-        match self {
-            Stepper::Dop853(s) => s.accept(),
-            Stepper::TrBdf2(s) => s.accept(),
-        }
+    fn accept(&mut self) {
+        forward!(self, s => Integrator::accept(s))
     }
 }
 
@@ -362,8 +416,8 @@ impl Controller {
 /// nothing. The caller owns `(t, y)` and decides what an accepted step or a root means
 /// (mode switches, outputs).
 #[derive(Debug, Clone)]
-pub struct Solver {
-    pub stepper: Stepper,
+pub struct Solver<I: Integrator = Stepper> {
+    pub stepper: I,
     pub ctrl: Controller,
     /// Largest step, s.
     pub max_step: f64,
@@ -376,10 +430,19 @@ pub struct Solver {
     y_root: Vec<f64>,
 }
 
-impl Solver {
+impl Solver<Stepper> {
+    /// The solver of `method` for a state of `len` components (`n_err` under error control)
+    /// with `n_roots` root functions.
     pub fn new(method: Method, len: usize, n_err: usize, n_roots: usize, max_step: f64) -> Solver {
+        Solver::with_integrator(Stepper::new(method, len, n_err), len, n_roots, max_step)
+    }
+}
+
+impl<I: Integrator> Solver<I> {
+    /// A solver around any integrator.
+    pub fn with_integrator(stepper: I, len: usize, n_roots: usize, max_step: f64) -> Solver<I> {
         Solver {
-            stepper: Stepper::new(method, len, n_err),
+            stepper,
             ctrl: Controller::default(),
             max_step,
             h_next: max_step.min(1e-6),

@@ -25,7 +25,7 @@ use crate::codec::{self, Codec, Reader, Visitor, Writer};
 use crate::model::format::Drive;
 use crate::model::Model;
 use crate::ode::exponential::{self, Exponential};
-use crate::ode::{Solver, Step};
+use crate::ode::{Integrator, Solver, Step};
 use crate::signal::Signal;
 use acoustic::Acoustics;
 use std::fmt;
