@@ -1,11 +1,13 @@
 //! Generic FMI 2.0 Co-Simulation plumbing, independent of any model: the state machine
 //! ([`state`]), status codes and errors ([`status`]), logging categories ([`logging`]), typed
 //! variable attributes with the standard's legal-combination check ([`variable`]) and the
-//! registry of FMU states handed out to a master ([`registry`]).
+//! registry of FMU states handed out to a master ([`registry`]) and the modelDescription
+//! writer ([`description`]).
 //!
 //! No `unsafe`: the C boundary (pointers, `#[no_mangle]` exports) lives in the FMU's cdylib.
 #![forbid(unsafe_code)]
 
+pub mod description;
 pub mod logging;
 pub mod registry;
 pub mod state;

@@ -1,16 +1,19 @@
-//! `modelDescription.xml`, generated from the model and the variable table (quick-xml), and the
-//! GUID derived from it.
+//! `modelDescription.xml` of a gearbox model: its data (header, capabilities, the unit table,
+//! log categories, default experiment, the variable table) for the generic writer of `fmi2-cs`,
+//! and the GUID derived from it.
 //!
 //! The GUID is the SHA-256 of the complete description written with an empty GUID, formatted as
 //! a UUID: any change of the interface (names, value references, types, units, start values,
 //! capabilities) changes it, and the same model always gives the same GUID. No generation date
 //! is written, so the file is reproducible and can be checked in and compared by a test.
 
-use crate::variables::{Causality, VarType, VariableTable, INTEGER_TYPES};
+use crate::variables::{VariableTable, INTEGER_TYPES};
+use fmi2_cs::description::{
+    used_integer_types, used_units, BaseUnit, CoSimulation, DefaultExperiment, Header,
+    ModelDescription, RealType, UnitDefinition,
+};
 use fmi2_cs::LogCategory;
 use gearbox_nvh::model::Model;
-use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
-use quick_xml::Writer;
 use sha2::{Digest, Sha256};
 
 /// Log categories declared in the modelDescription (in the order of [`LogCategory::ALL`]), with
@@ -74,15 +77,7 @@ pub fn model_description(model: &Model) -> String {
     write(model, &table, &g)
 }
 
-/// Format a Real so that it reads back bit-identically (Rust's shortest round-trip form).
-pub fn real_str(v: f64) -> String {
-    let a = v.abs();
-    if v == 0.0 || (1e-3..1e6).contains(&a) {
-        format!("{v:?}")
-    } else {
-        format!("{v:e}")
-    }
-}
+pub use fmi2_cs::description::real_str;
 
 /// (quantity / type name, SI base-unit exponents kg m s A K mol cd rad, factor) of a unit.
 fn unit_info(unit: &str) -> Option<(&'static str, [i32; 8], f64)> {
@@ -115,8 +110,6 @@ fn unit_info(unit: &str) -> Option<(&'static str, [i32; 8], f64)> {
     })
 }
 
-const BASE_NAMES: [&str; 8] = ["kg", "m", "s", "A", "K", "mol", "cd", "rad"];
-
 /// Type name of a Real variable's declaredType.
 fn real_type_name(unit: &str) -> String {
     match unit_info(unit) {
@@ -128,247 +121,71 @@ fn real_type_name(unit: &str) -> String {
     }
 }
 
-struct Xml {
-    w: Writer<Vec<u8>>,
-}
-
-impl Xml {
-    fn start(&mut self, name: &str, attrs: &[(&str, &str)]) {
-        let mut e = BytesStart::new(name);
-        for (k, v) in attrs {
-            e.push_attribute((*k, *v));
-        }
-        self.event(Event::Start(e));
-    }
-    fn empty(&mut self, name: &str, attrs: &[(&str, &str)]) {
-        let mut e = BytesStart::new(name);
-        for (k, v) in attrs {
-            e.push_attribute((*k, *v));
-        }
-        self.event(Event::Empty(e));
-    }
-    fn end(&mut self, name: &str) {
-        self.event(Event::End(BytesEnd::new(name)));
-    }
-    fn event(&mut self, e: Event) {
-        // Writing into a Vec<u8> cannot fail.
-        let _ = self.w.write_event(e);
-    }
-}
-
+/// The model's declarations as data for the generic writer.
 fn write(model: &Model, table: &VariableTable, guid: &str) -> String {
     let spec = model.spec();
-    let mut x = Xml {
-        w: Writer::new_with_indent(Vec::new(), b' ', 2),
-    };
-    x.event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)));
     let description = if spec.description.is_empty() {
         format!("GearboxNVH model {}", spec.name)
     } else {
         spec.description.clone()
     };
     let tool = format!("GearboxNVH {}", env!("CARGO_PKG_VERSION"));
-    x.start(
-        "fmiModelDescription",
-        &[
-            ("fmiVersion", "2.0"),
-            ("modelName", &spec.name),
-            ("guid", guid),
-            ("description", &description),
-            ("author", "GearboxNVH"),
-            ("version", env!("CARGO_PKG_VERSION")),
-            ("license", env!("CARGO_PKG_LICENSE")),
-            ("generationTool", &tool),
-            ("variableNamingConvention", "structured"),
-            ("numberOfEventIndicators", "0"),
-        ],
-    );
-    let order = MAX_OUTPUT_DERIVATIVE_ORDER.to_string();
-    x.empty(
-        "CoSimulation",
-        &[
-            ("modelIdentifier", &spec.name),
-            ("needsExecutionTool", "false"),
-            ("canHandleVariableCommunicationStepSize", "true"),
-            ("canInterpolateInputs", "true"),
-            ("maxOutputDerivativeOrder", &order),
-            ("canRunAsynchronuously", "false"),
-            ("canBeInstantiatedOnlyOncePerProcess", "false"),
-            ("canNotUseMemoryManagementFunctions", "true"),
-            ("canGetAndSetFMUstate", "true"),
-            ("canSerializeFMUstate", "true"),
-            ("providesDirectionalDerivative", "false"),
-        ],
-    );
-
-    // Units and types actually used, in first-use order.
-    let mut units: Vec<&'static str> = Vec::new();
-    for v in &table.vars {
-        if v.ty == VarType::Real && !units.contains(&v.unit) {
-            units.push(v.unit);
-        }
-    }
-    x.start("UnitDefinitions", &[]);
-    for u in &units {
-        match unit_info(u) {
-            Some((_, exps, factor)) if exps.iter().any(|&e| e != 0) => {
-                x.start("Unit", &[("name", u)]);
-                let strs: Vec<(String, String)> = BASE_NAMES
-                    .iter()
-                    .zip(exps)
-                    .filter(|(_, e)| *e != 0)
-                    .map(|(n, e)| (n.to_string(), e.to_string()))
-                    .collect();
-                let mut attrs: Vec<(&str, &str)> =
-                    strs.iter().map(|(a, b)| (a.as_str(), b.as_str())).collect();
-                let f = real_str(factor);
-                if factor != 1.0 {
-                    attrs.push(("factor", &f));
-                }
-                x.empty("BaseUnit", &attrs);
-                x.end("Unit");
-            }
-            _ => x.empty("Unit", &[("name", u)]),
-        }
-    }
-    x.end("UnitDefinitions");
-
-    x.start("TypeDefinitions", &[]);
-    let mut types: Vec<String> = Vec::new();
-    for u in &units {
-        let name = real_type_name(u);
-        if types.contains(&name) {
-            continue;
-        }
-        x.start("SimpleType", &[("name", &name)]);
-        let q = unit_info(u).map(|i| i.0).unwrap_or("");
-        if q.is_empty() {
-            x.empty("Real", &[("unit", u)]);
-        } else {
-            x.empty("Real", &[("quantity", q), ("unit", u)]);
-        }
-        x.end("SimpleType");
-        types.push(name);
-    }
-    for t in INTEGER_TYPES {
-        if !table.vars.iter().any(|v| v.declared_type == Some(t)) {
-            continue;
-        }
-        x.start(
-            "SimpleType",
-            &[("name", t.name), ("description", t.description)],
-        );
-        let min = t.min.to_string();
-        match t.max.map(|m| m.to_string()) {
-            Some(m) => x.empty("Integer", &[("min", &min), ("max", &m)]),
-            None => x.empty("Integer", &[("min", &min)]),
-        }
-        x.end("SimpleType");
-    }
-    x.end("TypeDefinitions");
-
-    x.start("LogCategories", &[]);
-    for (name, d) in LOG_CATEGORIES {
-        x.empty("Category", &[("name", name), ("description", d)]);
-    }
-    x.end("LogCategories");
-
-    let (a, b, c, d) = (
-        real_str(DEFAULT_START),
-        real_str(DEFAULT_STOP),
-        real_str(gearbox_nvh::transient::SolverOptions::default().rtol),
-        real_str(DEFAULT_STEP),
-    );
-    x.empty(
-        "DefaultExperiment",
-        &[
-            ("startTime", &a),
-            ("stopTime", &b),
-            ("tolerance", &c),
-            ("stepSize", &d),
-        ],
-    );
-
-    x.start("ModelVariables", &[]);
-    for v in &table.vars {
-        let vr = v.vr.to_string();
-        let mut attrs: Vec<(&str, &str)> = vec![
-            ("name", &v.name),
-            ("valueReference", &vr),
-            ("description", &v.description),
-            ("causality", v.causality.as_str()),
-            ("variability", v.variability.as_str()),
-        ];
-        if let Some(i) = v.initial {
-            attrs.push(("initial", i.as_str()));
-        }
-        x.start("ScalarVariable", &attrs);
-        let start = v.start.map(|s| match v.ty {
-            VarType::Real => real_str(s),
-            VarType::Integer => (s as i64).to_string(),
-            VarType::String | VarType::Boolean => String::new(),
-        });
-        match v.ty {
-            VarType::Real => {
-                let t = real_type_name(v.unit);
-                let mut a: Vec<(&str, &str)> = vec![("declaredType", &t), ("unit", v.unit)];
-                if let Some(s) = &start {
-                    a.push(("start", s));
-                }
-                x.empty("Real", &a);
-            }
-            VarType::Integer => {
-                let mut a: Vec<(&str, &str)> = Vec::new();
-                if let Some(t) = v.declared_type {
-                    a.push(("declaredType", t.name));
-                }
-                if let Some(s) = &start {
-                    a.push(("start", s));
-                }
-                x.empty("Integer", &a);
-            }
-            VarType::String => {
-                let s = v.start_string.as_deref().unwrap_or("");
-                x.empty("String", &[("start", s)]);
-            }
-            VarType::Boolean => {
-                let s = v.start.map(|s| if s != 0.0 { "true" } else { "false" });
-                x.empty(
-                    "Boolean",
-                    &s.map(|s| vec![("start", s)]).unwrap_or_default(),
-                );
-            }
-        }
-        x.end("ScalarVariable");
-    }
-    x.end("ModelVariables");
-
-    // ModelStructure: indices are 1-based positions in ModelVariables (= value references).
-    // Outputs: every output. InitialUnknowns (FMI 2.0 section 3.3.1 for Co-Simulation): outputs
-    // with initial="approx" or "calculated" and calculated parameters; we have only the
-    // former, so every output. Dependencies are not declared (= may depend on all knowns).
-    x.start("ModelStructure", &[]);
-    let outputs: Vec<String> = table
-        .vars
+    // Units and types actually used, in first-use order; a dimensionless unit is written by
+    // name only.
+    let units = used_units(&table.vars);
+    let unit_defs = units
         .iter()
-        .filter(|v| v.causality == Causality::Output)
-        .map(|v| v.vr.to_string())
+        .map(|u| UnitDefinition {
+            name: u,
+            base: unit_info(u)
+                .filter(|(_, exps, _)| exps.iter().any(|&e| e != 0))
+                .map(|(_, exponents, factor)| BaseUnit { exponents, factor }),
+        })
         .collect();
-    x.start("Outputs", &[]);
-    for i in &outputs {
-        x.empty("Unknown", &[("index", i)]);
+    let real_types = units
+        .iter()
+        .map(|u| RealType {
+            name: real_type_name(u),
+            quantity: unit_info(u).map_or("", |i| i.0),
+            unit: u,
+        })
+        .collect();
+    ModelDescription {
+        header: Header {
+            model_name: &spec.name,
+            description: &description,
+            author: "GearboxNVH",
+            version: env!("CARGO_PKG_VERSION"),
+            license: env!("CARGO_PKG_LICENSE"),
+            generation_tool: &tool,
+            variable_naming_convention: "structured",
+        },
+        co_simulation: CoSimulation {
+            model_identifier: &spec.name,
+            needs_execution_tool: false,
+            can_handle_variable_communication_step_size: true,
+            can_interpolate_inputs: true,
+            max_output_derivative_order: MAX_OUTPUT_DERIVATIVE_ORDER,
+            can_run_asynchronuously: false,
+            can_be_instantiated_only_once_per_process: false,
+            can_not_use_memory_management_functions: true,
+            can_get_and_set_fmu_state: true,
+            can_serialize_fmu_state: true,
+            provides_directional_derivative: false,
+        },
+        units: unit_defs,
+        real_types,
+        integer_types: used_integer_types(&INTEGER_TYPES, &table.vars),
+        log_categories: &LOG_CATEGORIES,
+        default_experiment: Some(DefaultExperiment {
+            start_time: DEFAULT_START,
+            stop_time: DEFAULT_STOP,
+            tolerance: gearbox_nvh::transient::SolverOptions::default().rtol,
+            step_size: DEFAULT_STEP,
+        }),
+        variables: &table.vars,
     }
-    x.end("Outputs");
-    x.start("InitialUnknowns", &[]);
-    for i in &outputs {
-        x.empty("Unknown", &[("index", i)]);
-    }
-    x.end("InitialUnknowns");
-    x.end("ModelStructure");
-    x.end("fmiModelDescription");
-    let mut s = String::from_utf8(x.w.into_inner()).unwrap_or_default();
-    s.push('\n');
-    s
+    .write(guid)
 }
 
 #[cfg(test)]
