@@ -10,15 +10,17 @@
 pub mod description;
 pub mod logging;
 pub mod registry;
+pub mod slave;
 pub mod state;
 pub mod status;
 pub mod variable;
 
 pub use logging::{Categories, LogCategory, LogSink};
 pub use registry::StateRegistry;
+pub use slave::{run, Logger, Slave};
 pub use state::{Call, State};
 pub use status::{discard, error, FmiError, FmiResult, Status};
 pub use variable::{
-    check_attributes, check_table, resolve, Causality, Initial, IntegerType, ScalarVariable,
-    VarType, Variability,
+    check_attributes, check_table, refuse_output, resolve, Causality, Initial, IntegerType,
+    ScalarVariable, VarType, Variability,
 };

@@ -231,6 +231,17 @@ pub fn resolve<B>(vars: &[ScalarVariable<B>], vr: u32, ty: VarType) -> FmiResult
     Ok(vr as usize - 1)
 }
 
+/// Refuse a write to an output (outputs are computed by the FMU).
+pub fn refuse_output<B>(v: &ScalarVariable<B>) -> FmiResult<()> {
+    if v.causality == Causality::Output {
+        return Err(error(format!(
+            "{} (value reference {}) is an output and cannot be set",
+            v.name, v.vr
+        )));
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

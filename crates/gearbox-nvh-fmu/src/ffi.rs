@@ -13,6 +13,7 @@
 
 use crate::instance::{FmiError, FmiResult, Instance, LogSink, Status};
 use crate::state::Call;
+use fmi2_cs::Slave;
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
@@ -74,17 +75,8 @@ impl LogSink for MasterLogger {
     }
 }
 
-fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
-    if let Some(s) = p.downcast_ref::<&str>() {
-        s.to_string()
-    } else if let Some(s) = p.downcast_ref::<String>() {
-        s.clone()
-    } else {
-        "unknown panic".into()
-    }
-}
-
-/// Run one call on an instance: state check, panic barrier, status mapping and logging.
+/// Run one call on an instance through the generic [`fmi2_cs::run`] (state check, panic
+/// barrier, status mapping, logging).
 ///
 /// # Safety
 /// `c` is null or an instance returned by `fmi2Instantiate` that is not freed and not used by
@@ -99,35 +91,7 @@ unsafe fn with_instance(
     }
     // SAFETY: see the function's contract; the reference does not outlive this call.
     let inst = unsafe { &mut *(c as *mut Instance) };
-    let r = catch_unwind(AssertUnwindSafe(|| {
-        inst.log_call(call);
-        inst.check(call)?;
-        f(inst)
-    }));
-    finish(inst, call, r)
-}
-
-fn finish(inst: &mut Instance, call: Call, r: std::thread::Result<FmiResult>) -> Fmi2Status {
-    match r {
-        Ok(Ok(s)) => s as Fmi2Status,
-        Ok(Err(FmiError { status, message })) => {
-            let _ = catch_unwind(AssertUnwindSafe(|| {
-                inst.log_status(status, &format!("{}: {message}", call.name()))
-            }));
-            status as Fmi2Status
-        }
-        Err(p) => {
-            inst.set_fatal();
-            let text = panic_text(p.as_ref());
-            let _ = catch_unwind(AssertUnwindSafe(|| {
-                inst.log_status(
-                    Status::Fatal,
-                    &format!("{}: internal error (panic): {text}", call.name()),
-                )
-            }));
-            Status::Fatal as Fmi2Status
-        }
-    }
+    fmi2_cs::run(inst, call, f) as Fmi2Status
 }
 
 fn null(what: &str) -> FmiError {
@@ -354,8 +318,8 @@ export! {
     /// FMI contract: `c` from `fmi2Instantiate`; `vr` and `value` hold `nvr` elements.
     fn fmi2GetBoolean(vr: *const u32, nvr: usize, value: *mut c_int) => GetBoolean |i| {
         let vr = slice(vr, nvr, "vr[]")?;
-        slice_mut(value, nvr, "value[]")?;
-        i.get_boolean(vr)
+        let out = slice_mut(value, nvr, "value[]")?;
+        i.get_boolean(vr, out)
     }
 }
 
@@ -390,8 +354,8 @@ export! {
     /// FMI contract: `c` from `fmi2Instantiate`; `vr` and `value` hold `nvr` elements.
     fn fmi2SetBoolean(vr: *const u32, nvr: usize, value: *const c_int) => SetBoolean |i| {
         let vr = slice(vr, nvr, "vr[]")?;
-        slice(value, nvr, "value[]")?;
-        i.set_boolean(vr)
+        let values = slice(value, nvr, "value[]")?;
+        i.set_boolean(vr, values)
     }
 }
 
@@ -582,8 +546,8 @@ export! {
     /// # Safety
     /// FMI contract: `c` from `fmi2Instantiate`; `value` is writable.
     fn fmi2GetStringStatus(kind: c_int, value: *mut *const c_char) => GetStringStatus |i| {
-        slice_mut(value, 1, "value")?;
-        i.get_string_status(kind)?;
+        let out = slice_mut(value, 1, "value")?;
+        out[0] = i.get_string_status(kind)?;
         Ok(Status::Ok)
     }
 }

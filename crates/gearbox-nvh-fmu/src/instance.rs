@@ -1,5 +1,6 @@
-//! The safe FMU instance: variable values, the state machine, logging and the transient
-//! simulator. No `unsafe` here; the C shims in `ffi` convert pointers and call one method.
+//! The safe FMU instance, the gearbox [`Slave`]: variable values, the state, logging and the
+//! transient simulator. No `unsafe` here; the generic shims of `fmi2-cs` convert pointers,
+//! check the state machine and call one method.
 //!
 //! Choices where the standard leaves room (documented in the FMU's documentation/index.html):
 //! - A call that is illegal in the current state, or has a bad argument (null pointer, unknown
@@ -26,7 +27,7 @@
 //!   descriptors the simulator runs with, so restoring one never reads a file.
 
 use crate::description::{self, MAX_OUTPUT_DERIVATIVE_ORDER};
-use crate::state::{Call, State};
+use crate::state::State;
 use crate::uri;
 use crate::variables::{
     Binding, Causality, DerivativeSource, ExcitationSource, VarType, VariableTable,
@@ -41,7 +42,7 @@ use gearbox_nvh::transient::{Simulator, SolverOptions};
 use std::ffi::{c_char, CString};
 use std::path::{Path, PathBuf};
 
-use fmi2_cs::{discard, Categories, LogCategory, StateRegistry};
+use fmi2_cs::{discard, LogCategory, Logger, Slave, StateRegistry};
 pub use fmi2_cs::{error, FmiError, FmiResult, LogSink, Status};
 
 /// fmi2StatusKind.
@@ -94,8 +95,7 @@ pub struct Instance {
     exc: ExcitationContext,
     /// Strings handed out by the last fmi2GetString (valid until the next call).
     strings: Vec<CString>,
-    categories: Categories,
-    sink: Box<dyn LogSink>,
+    logger: Logger,
     d: Dynamic,
     /// FMU states handed out and not yet freed.
     pub fmu_states: StateRegistry<Dynamic>,
@@ -206,8 +206,7 @@ impl Instance {
                 packaged,
             },
             strings: Vec::new(),
-            categories: Categories::new(logging_on),
-            sink,
+            logger: Logger::new(logging_on, sink),
             d,
             fmu_states: StateRegistry::default(),
         })
@@ -252,108 +251,8 @@ impl Instance {
         &self.guid
     }
 
-    pub fn state(&self) -> State {
-        self.d.state
-    }
-
     pub fn table(&self) -> &VariableTable {
         &self.table
-    }
-
-    /// Mark the instance unusable after a panic.
-    pub fn set_fatal(&mut self) {
-        self.d.state = State::Fatal;
-    }
-
-    // ----- logging -----------------------------------------------------------------------
-
-    fn enabled(&self, cat: LogCategory) -> bool {
-        self.categories.enabled(cat)
-    }
-
-    /// Log a message of a status. Errors and fatal errors are always reported; warnings and
-    /// discards when their category (or logAll) is enabled.
-    pub fn log_status(&self, status: Status, message: &str) {
-        let (cat, always) = LogCategory::of_status(status);
-        if always || self.enabled(cat) {
-            self.sink.log(status, cat.name(), message);
-        }
-    }
-
-    /// Log an API call (category logCalls).
-    pub fn log_call(&self, call: Call) {
-        if self.enabled(LogCategory::Calls) {
-            self.sink
-                .log(Status::Ok, LogCategory::Calls.name(), call.name());
-        }
-    }
-
-    /// The state-machine check, in one place.
-    pub fn check(&self, call: Call) -> FmiResult<()> {
-        fmi2_cs::state::check(self.d.state, call)
-    }
-
-    pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> FmiResult {
-        self.categories.set(on, categories)
-    }
-
-    // ----- life cycle ---------------------------------------------------------------------
-
-    pub fn setup_experiment(
-        &mut self,
-        tolerance: Option<f64>,
-        start: f64,
-        stop: Option<f64>,
-    ) -> FmiResult {
-        if !start.is_finite() {
-            return Err(error(format!("startTime {start} is not finite")));
-        }
-        if let Some(s) = stop {
-            if !s.is_finite() || s < start {
-                return Err(error(format!(
-                    "stopTime {s} is not a finite time >= startTime {start}"
-                )));
-            }
-        }
-        if let Some(tol) = tolerance {
-            if !(tol.is_finite() && tol > 0.0) {
-                return Err(error(format!("tolerance {tol} is not a positive number")));
-            }
-            if !self.d.rtol_set_by_master {
-                params::set(&mut self.d.spec, Target::SolverRtol, tol);
-                self.d.dirty = true;
-            }
-        }
-        self.d.start_time = start;
-        self.d.stop_time = stop;
-        self.d.last_successful_time = start;
-        self.d.dirty = true;
-        Ok(Status::Ok)
-    }
-
-    pub fn enter_initialization_mode(&mut self) -> FmiResult {
-        self.d.state = State::InitializationMode;
-        Ok(Status::Ok)
-    }
-
-    pub fn exit_initialization_mode(&mut self) -> FmiResult {
-        self.ensure_sim()?;
-        // Inputs set before now (a mesh load, a streamed TE) define the static start state.
-        self.d.sim.start_from_static_state();
-        self.d.prev_outputs.copy_from_slice(self.d.sim.outputs());
-        self.d.state = State::StepComplete;
-        self.d.last_successful_time = self.d.start_time;
-        Ok(Status::Ok)
-    }
-
-    pub fn terminate(&mut self) -> FmiResult {
-        self.d.state = State::Terminated;
-        Ok(Status::Ok)
-    }
-
-    pub fn reset(&mut self) -> FmiResult {
-        self.d = Self::initial(&self.base, &self.table)?;
-        Ok(Status::Ok)
     }
 
     /// The descriptor of each mesh from the source and file parameters: the named file (read
@@ -522,47 +421,6 @@ impl Instance {
         })
     }
 
-    pub fn get_real(&mut self, vr: &[u32], out: &mut [f64]) -> FmiResult {
-        for (k, &r) in vr.iter().enumerate() {
-            let i = self.var(r, VarType::Real)?;
-            out[k] = self.value(i)?;
-        }
-        Ok(Status::Ok)
-    }
-
-    pub fn get_integer(&mut self, vr: &[u32], out: &mut [i32]) -> FmiResult {
-        for (k, &r) in vr.iter().enumerate() {
-            let i = self.var(r, VarType::Integer)?;
-            out[k] = self.value(i)?.round() as i32;
-        }
-        Ok(Status::Ok)
-    }
-
-    pub fn get_boolean(&mut self, vr: &[u32]) -> FmiResult {
-        match vr.first() {
-            None => Ok(Status::Ok),
-            Some(r) => Err(self.no_such_type(*r, "Boolean")),
-        }
-    }
-
-    /// The string values; the pointers stay valid until the next fmi2GetString (FMI 2.0
-    /// section 2.1.7).
-    pub fn get_string(&mut self, vr: &[u32], out: &mut [*const c_char]) -> FmiResult {
-        let mut files = Vec::with_capacity(vr.len());
-        for &r in vr {
-            let i = self.var(r, VarType::String)?;
-            let Binding::ExcitationFile(m) = self.table.vars[i].binding else {
-                return Err(error(format!("value reference {r} has no string value")));
-            };
-            files.push(CString::new(self.d.exc_file[m].clone()).unwrap_or_default());
-        }
-        self.strings = files;
-        for (o, s) in out.iter_mut().zip(&self.strings) {
-            *o = s.as_ptr();
-        }
-        Ok(Status::Ok)
-    }
-
     fn no_such_type(&self, vr: u32, ty: &str) -> FmiError {
         match self.table.get(vr) {
             Some(v) => error(format!(
@@ -603,10 +461,7 @@ impl Instance {
             )));
         }
         match var.causality {
-            Causality::Output => Err(error(format!(
-                "{} (value reference {}) is an output and cannot be set",
-                var.name, var.vr
-            ))),
+            Causality::Output => fmi2_cs::refuse_output(var),
             Causality::Input => Ok(()),
             Causality::Parameter => {
                 self.check_fixed_writable(i)?;
@@ -666,45 +521,6 @@ impl Instance {
         Ok(Status::Ok)
     }
 
-    pub fn set_real(&mut self, vr: &[u32], values: &[f64]) -> FmiResult {
-        self.set_values(vr, VarType::Real, |k| values[k])
-    }
-
-    pub fn set_integer(&mut self, vr: &[u32], values: &[i32]) -> FmiResult {
-        self.set_values(vr, VarType::Integer, |k| f64::from(values[k]))
-    }
-
-    pub fn set_boolean(&mut self, vr: &[u32]) -> FmiResult {
-        match vr.first() {
-            None => Ok(Status::Ok),
-            Some(r) => Err(self.no_such_type(*r, "Boolean")),
-        }
-    }
-
-    /// Set String parameters (`None`: the master passed a null or non-UTF-8 string). All are
-    /// checked first, then all are written. The file is read when the simulator is built
-    /// (fmi2ExitInitializationMode), not here.
-    pub fn set_string(&mut self, vr: &[u32], values: &[Option<&str>]) -> FmiResult {
-        for (k, &r) in vr.iter().enumerate() {
-            let i = self.var(r, VarType::String)?;
-            let var = &self.table.vars[i];
-            if values[k].is_none() {
-                return Err(error(format!(
-                    "{} (value reference {r}): the value is a null pointer or not UTF-8",
-                    var.name
-                )));
-            }
-            self.check_fixed_writable(i)?;
-        }
-        for (k, &r) in vr.iter().enumerate() {
-            if let Binding::ExcitationFile(m) = self.table.vars[r as usize - 1].binding {
-                self.d.exc_file[m] = values[k].unwrap_or_default().to_string();
-                self.d.dirty = true;
-            }
-        }
-        Ok(Status::Ok)
-    }
-
     // ----- derivatives ---------------------------------------------------------------------
 
     /// Check one input-derivative entry; returns the input.
@@ -737,71 +553,6 @@ impl Instance {
         Ok(input)
     }
 
-    /// All entries are checked first, then all are applied (no partial effect, no allocation).
-    pub fn set_real_input_derivatives(
-        &mut self,
-        vr: &[u32],
-        order: &[i32],
-        values: &[f64],
-    ) -> FmiResult {
-        for k in 0..vr.len() {
-            self.input_derivative_target(vr[k], order[k], values[k])?;
-        }
-        for k in 0..vr.len() {
-            let input = self.input_derivative_target(vr[k], order[k], values[k])?;
-            self.d
-                .sim
-                .set_input_derivative(input, order[k] as u32, values[k]);
-        }
-        Ok(Status::Ok)
-    }
-
-    pub fn get_real_output_derivatives(
-        &mut self,
-        vr: &[u32],
-        order: &[i32],
-        out: &mut [f64],
-    ) -> FmiResult {
-        for (k, &r) in vr.iter().enumerate() {
-            let i = self.var(r, VarType::Real)?;
-            let var = &self.table.vars[i];
-            let Binding::Output(j) = var.binding else {
-                return Err(error(format!(
-                    "{} (value reference {r}) is not an output",
-                    var.name
-                )));
-            };
-            if order[k] < 1 || order[k] > MAX_OUTPUT_DERIVATIVE_ORDER {
-                return Err(error(format!(
-                    "{}: derivative order {} not provided (maxOutputDerivativeOrder = {MAX_OUTPUT_DERIVATIVE_ORDER})",
-                    var.name, order[k]
-                )));
-            }
-            if self.d.dirty {
-                return Err(error("no simulation yet"));
-            }
-            let sim = &self.d.sim;
-            let y = sim.outputs();
-            out[k] = match sim.output_derivative(j, order[k] as u32) {
-                Some(d) => d,
-                None => match self.table.output_derivatives[j] {
-                    DerivativeSource::Output(src) => y[src],
-                    DerivativeSource::Difference if self.d.last_h > 0.0 => {
-                        (y[j] - self.d.prev_outputs[j]) / self.d.last_h
-                    }
-                    DerivativeSource::Difference => 0.0,
-                },
-            };
-        }
-        Ok(Status::Ok)
-    }
-
-    pub fn get_directional_derivative(&mut self) -> FmiResult {
-        Err(error(
-            "directional derivatives are not provided (providesDirectionalDerivative=\"false\")",
-        ))
-    }
-
     // ----- stepping -------------------------------------------------------------------------
 
     /// Simulation time of the instance.
@@ -810,63 +561,6 @@ impl Instance {
             self.d.start_time
         } else {
             self.d.sim.time()
-        }
-    }
-
-    pub fn do_step(&mut self, tc: f64, h: f64) -> FmiResult {
-        if !(h.is_finite() && h > 0.0) {
-            return Err(error(format!(
-                "communicationStepSize {h} must be a positive finite number"
-            )));
-        }
-        if !tc.is_finite() {
-            return Err(error(format!(
-                "currentCommunicationPoint {tc} is not finite"
-            )));
-        }
-        self.ensure_sim()?;
-        let t = self.time();
-        let tol = time_tolerance(t, tc, h);
-        if (tc - t).abs() > tol {
-            return Err(error(format!(
-                "currentCommunicationPoint {tc} does not match the FMU time {t} (difference {:e} s beyond the tolerance {tol:e} s)",
-                tc - t
-            )));
-        }
-        let t_end = tc + h;
-        if let Some(stop) = self.d.stop_time {
-            if t_end > stop + time_tolerance(stop, t_end, h) {
-                return Err(error(format!(
-                    "the step to {t_end} would pass the stopTime {stop}"
-                )));
-            }
-        }
-        let sim = &mut self.d.sim;
-        self.d.prev_outputs.copy_from_slice(sim.outputs());
-        let result = sim.advance_to(t_end);
-        self.d.last_h = h;
-        match result {
-            Ok(()) => {
-                self.d.last_successful_time = sim.time();
-                self.d.last_step_status = Status::Ok;
-                if self.enabled(LogCategory::Events) {
-                    self.log_events(tc, t_end);
-                }
-                Ok(Status::Ok)
-            }
-            Err(e) => {
-                self.d.state = State::StepFailed;
-                self.d.last_successful_time = e.time;
-                self.d.last_step_status = Status::Discard;
-                self.d.terminated = true;
-                Err(FmiError {
-                    status: Status::Discard,
-                    message: format!(
-                        "step [{tc}, {t_end}] not completed: {e}; fmi2LastSuccessfulTime = {}",
-                        e.time
-                    ),
-                })
-            }
         }
     }
 
@@ -880,100 +574,12 @@ impl Instance {
                     "{n} contact change(s) in [{t0}, {t1}] s ({name} = {})",
                     y[k]
                 );
-                self.sink.log(Status::Ok, LogCategory::Events.name(), &msg);
+                self.logger.log(Status::Ok, LogCategory::Events, &msg);
             }
         }
-    }
-
-    pub fn get_status(&self, kind: i32) -> FmiResult<Status> {
-        match kind {
-            DO_STEP_STATUS => Ok(self.d.last_step_status),
-            _ => Err(discard(format!(
-                "fmi2GetStatus: status kind {kind} is not provided"
-            ))),
-        }
-    }
-
-    pub fn get_real_status(&self, kind: i32) -> FmiResult<f64> {
-        match kind {
-            LAST_SUCCESSFUL_TIME => Ok(self.d.last_successful_time),
-            _ => Err(discard(format!(
-                "fmi2GetRealStatus: status kind {kind} is not provided"
-            ))),
-        }
-    }
-
-    pub fn get_integer_status(&self, kind: i32) -> FmiResult<i32> {
-        Err(discard(format!(
-            "fmi2GetIntegerStatus: status kind {kind} is not provided"
-        )))
-    }
-
-    pub fn get_boolean_status(&self, kind: i32) -> FmiResult<bool> {
-        match kind {
-            TERMINATED => Ok(self.d.terminated),
-            _ => Err(discard(format!(
-                "fmi2GetBooleanStatus: status kind {kind} is not provided"
-            ))),
-        }
-    }
-
-    pub fn get_string_status(&self, kind: i32) -> FmiResult<()> {
-        Err(discard(format!(
-            "fmi2GetStringStatus: status kind {kind} is not provided (no asynchronous steps)"
-        )))
-    }
-
-    pub fn cancel_step(&mut self) -> FmiResult {
-        Err(error("no asynchronous step to cancel"))
     }
 
     // ----- FMU state --------------------------------------------------------------------------
-
-    /// fmi2GetFMUstate: a new state (`None`), or overwrite the registered state `handle` in
-    /// place. Returns the handle.
-    pub fn get_fmu_state(&mut self, handle: Option<usize>) -> FmiResult<usize> {
-        match handle {
-            None => Ok(self.fmu_states.insert(self.d.clone())),
-            Some(h) => {
-                self.fmu_states.get_mut(h)?.clone_from(&self.d);
-                Ok(h)
-            }
-        }
-    }
-
-    /// fmi2SetFMUstate.
-    pub fn set_fmu_state(&mut self, handle: usize) -> FmiResult {
-        self.d.clone_from(self.fmu_states.get(handle)?);
-        Ok(Status::Ok)
-    }
-
-    /// fmi2FreeFMUstate.
-    pub fn free_fmu_state(&mut self, handle: usize) -> FmiResult {
-        self.fmu_states.remove(handle)?;
-        Ok(Status::Ok)
-    }
-
-    /// fmi2SerializeFMUstate (and its size).
-    pub fn serialize_fmu_state(&self, handle: usize) -> FmiResult<Vec<u8>> {
-        Ok(self.serialize(self.fmu_states.get(handle)?))
-    }
-
-    /// fmi2DeSerializeFMUstate: into a new state (`None`) or the registered state `handle`.
-    pub fn deserialize_fmu_state(
-        &mut self,
-        bytes: &[u8],
-        handle: Option<usize>,
-    ) -> FmiResult<usize> {
-        let d = self.deserialize(bytes)?;
-        match handle {
-            None => Ok(self.fmu_states.insert(d)),
-            Some(h) => {
-                *self.fmu_states.get_mut(h)? = d;
-                Ok(h)
-            }
-        }
-    }
 
     /// The versioned byte form of a snapshot (never raw memory): [`Instance::visit_dynamic`].
     fn serialize(&self, s: &Dynamic) -> Vec<u8> {
@@ -1072,6 +678,368 @@ impl Instance {
                     .unwrap_or(Signal::constant(0.0, 0.0))
             })
             .collect()
+    }
+}
+
+impl Slave for Instance {
+    fn instantiate(
+        name: &str,
+        guid: &str,
+        location: Option<&str>,
+        logging_on: bool,
+        sink: Box<dyn LogSink>,
+    ) -> Result<Instance, (Box<dyn LogSink>, String)> {
+        Instance::new(name, guid, location, logging_on, sink)
+    }
+
+    fn logger(&self) -> &Logger {
+        &self.logger
+    }
+
+    fn logger_mut(&mut self) -> &mut Logger {
+        &mut self.logger
+    }
+
+    fn state(&self) -> State {
+        self.d.state
+    }
+
+    /// Mark the instance unusable after a panic.
+    fn set_fatal(&mut self) {
+        self.d.state = State::Fatal;
+    }
+
+    fn setup_experiment(
+        &mut self,
+        tolerance: Option<f64>,
+        start: f64,
+        stop: Option<f64>,
+    ) -> FmiResult {
+        if !start.is_finite() {
+            return Err(error(format!("startTime {start} is not finite")));
+        }
+        if let Some(s) = stop {
+            if !s.is_finite() || s < start {
+                return Err(error(format!(
+                    "stopTime {s} is not a finite time >= startTime {start}"
+                )));
+            }
+        }
+        if let Some(tol) = tolerance {
+            if !(tol.is_finite() && tol > 0.0) {
+                return Err(error(format!("tolerance {tol} is not a positive number")));
+            }
+            if !self.d.rtol_set_by_master {
+                params::set(&mut self.d.spec, Target::SolverRtol, tol);
+                self.d.dirty = true;
+            }
+        }
+        self.d.start_time = start;
+        self.d.stop_time = stop;
+        self.d.last_successful_time = start;
+        self.d.dirty = true;
+        Ok(Status::Ok)
+    }
+
+    fn enter_initialization_mode(&mut self) -> FmiResult {
+        self.d.state = State::InitializationMode;
+        Ok(Status::Ok)
+    }
+
+    fn exit_initialization_mode(&mut self) -> FmiResult {
+        self.ensure_sim()?;
+        // Inputs set before now (a mesh load, a streamed TE) define the static start state.
+        self.d.sim.start_from_static_state();
+        self.d.prev_outputs.copy_from_slice(self.d.sim.outputs());
+        self.d.state = State::StepComplete;
+        self.d.last_successful_time = self.d.start_time;
+        Ok(Status::Ok)
+    }
+
+    fn terminate(&mut self) -> FmiResult {
+        self.d.state = State::Terminated;
+        Ok(Status::Ok)
+    }
+
+    fn reset(&mut self) -> FmiResult {
+        self.d = Self::initial(&self.base, &self.table)?;
+        Ok(Status::Ok)
+    }
+
+    fn get_real(&mut self, vr: &[u32], out: &mut [f64]) -> FmiResult {
+        for (k, &r) in vr.iter().enumerate() {
+            let i = self.var(r, VarType::Real)?;
+            out[k] = self.value(i)?;
+        }
+        Ok(Status::Ok)
+    }
+
+    fn get_integer(&mut self, vr: &[u32], out: &mut [i32]) -> FmiResult {
+        for (k, &r) in vr.iter().enumerate() {
+            let i = self.var(r, VarType::Integer)?;
+            out[k] = self.value(i)?.round() as i32;
+        }
+        Ok(Status::Ok)
+    }
+
+    fn get_boolean(&mut self, vr: &[u32], _: &mut [i32]) -> FmiResult {
+        match vr.first() {
+            None => Ok(Status::Ok),
+            Some(r) => Err(self.no_such_type(*r, "Boolean")),
+        }
+    }
+
+    /// The string values; the pointers stay valid until the next fmi2GetString (FMI 2.0
+    /// section 2.1.7).
+    fn get_string(&mut self, vr: &[u32], out: &mut [*const c_char]) -> FmiResult {
+        let mut files = Vec::with_capacity(vr.len());
+        for &r in vr {
+            let i = self.var(r, VarType::String)?;
+            let Binding::ExcitationFile(m) = self.table.vars[i].binding else {
+                return Err(error(format!("value reference {r} has no string value")));
+            };
+            files.push(CString::new(self.d.exc_file[m].clone()).unwrap_or_default());
+        }
+        self.strings = files;
+        for (o, s) in out.iter_mut().zip(&self.strings) {
+            *o = s.as_ptr();
+        }
+        Ok(Status::Ok)
+    }
+
+    fn set_real(&mut self, vr: &[u32], values: &[f64]) -> FmiResult {
+        self.set_values(vr, VarType::Real, |k| values[k])
+    }
+
+    fn set_integer(&mut self, vr: &[u32], values: &[i32]) -> FmiResult {
+        self.set_values(vr, VarType::Integer, |k| f64::from(values[k]))
+    }
+
+    fn set_boolean(&mut self, vr: &[u32], _: &[i32]) -> FmiResult {
+        match vr.first() {
+            None => Ok(Status::Ok),
+            Some(r) => Err(self.no_such_type(*r, "Boolean")),
+        }
+    }
+
+    /// Set String parameters (`None`: the master passed a null or non-UTF-8 string). All are
+    /// checked first, then all are written. The file is read when the simulator is built
+    /// (fmi2ExitInitializationMode), not here.
+    fn set_string(&mut self, vr: &[u32], values: &[Option<&str>]) -> FmiResult {
+        for (k, &r) in vr.iter().enumerate() {
+            let i = self.var(r, VarType::String)?;
+            let var = &self.table.vars[i];
+            if values[k].is_none() {
+                return Err(error(format!(
+                    "{} (value reference {r}): the value is a null pointer or not UTF-8",
+                    var.name
+                )));
+            }
+            self.check_fixed_writable(i)?;
+        }
+        for (k, &r) in vr.iter().enumerate() {
+            if let Binding::ExcitationFile(m) = self.table.vars[r as usize - 1].binding {
+                self.d.exc_file[m] = values[k].unwrap_or_default().to_string();
+                self.d.dirty = true;
+            }
+        }
+        Ok(Status::Ok)
+    }
+
+    /// All entries are checked first, then all are applied (no partial effect, no allocation).
+    fn set_real_input_derivatives(
+        &mut self,
+        vr: &[u32],
+        order: &[i32],
+        values: &[f64],
+    ) -> FmiResult {
+        for k in 0..vr.len() {
+            self.input_derivative_target(vr[k], order[k], values[k])?;
+        }
+        for k in 0..vr.len() {
+            let input = self.input_derivative_target(vr[k], order[k], values[k])?;
+            self.d
+                .sim
+                .set_input_derivative(input, order[k] as u32, values[k]);
+        }
+        Ok(Status::Ok)
+    }
+
+    fn get_real_output_derivatives(
+        &mut self,
+        vr: &[u32],
+        order: &[i32],
+        out: &mut [f64],
+    ) -> FmiResult {
+        for (k, &r) in vr.iter().enumerate() {
+            let i = self.var(r, VarType::Real)?;
+            let var = &self.table.vars[i];
+            let Binding::Output(j) = var.binding else {
+                return Err(error(format!(
+                    "{} (value reference {r}) is not an output",
+                    var.name
+                )));
+            };
+            if order[k] < 1 || order[k] > MAX_OUTPUT_DERIVATIVE_ORDER {
+                return Err(error(format!(
+                    "{}: derivative order {} not provided (maxOutputDerivativeOrder = {MAX_OUTPUT_DERIVATIVE_ORDER})",
+                    var.name, order[k]
+                )));
+            }
+            if self.d.dirty {
+                return Err(error("no simulation yet"));
+            }
+            let sim = &self.d.sim;
+            let y = sim.outputs();
+            out[k] = match sim.output_derivative(j, order[k] as u32) {
+                Some(d) => d,
+                None => match self.table.output_derivatives[j] {
+                    DerivativeSource::Output(src) => y[src],
+                    DerivativeSource::Difference if self.d.last_h > 0.0 => {
+                        (y[j] - self.d.prev_outputs[j]) / self.d.last_h
+                    }
+                    DerivativeSource::Difference => 0.0,
+                },
+            };
+        }
+        Ok(Status::Ok)
+    }
+
+    fn do_step(&mut self, tc: f64, h: f64) -> FmiResult {
+        if !(h.is_finite() && h > 0.0) {
+            return Err(error(format!(
+                "communicationStepSize {h} must be a positive finite number"
+            )));
+        }
+        if !tc.is_finite() {
+            return Err(error(format!(
+                "currentCommunicationPoint {tc} is not finite"
+            )));
+        }
+        self.ensure_sim()?;
+        let t = self.time();
+        let tol = time_tolerance(t, tc, h);
+        if (tc - t).abs() > tol {
+            return Err(error(format!(
+                "currentCommunicationPoint {tc} does not match the FMU time {t} (difference {:e} s beyond the tolerance {tol:e} s)",
+                tc - t
+            )));
+        }
+        let t_end = tc + h;
+        if let Some(stop) = self.d.stop_time {
+            if t_end > stop + time_tolerance(stop, t_end, h) {
+                return Err(error(format!(
+                    "the step to {t_end} would pass the stopTime {stop}"
+                )));
+            }
+        }
+        let sim = &mut self.d.sim;
+        self.d.prev_outputs.copy_from_slice(sim.outputs());
+        let result = sim.advance_to(t_end);
+        self.d.last_h = h;
+        match result {
+            Ok(()) => {
+                self.d.last_successful_time = sim.time();
+                self.d.last_step_status = Status::Ok;
+                if self.logger.enabled(LogCategory::Events) {
+                    self.log_events(tc, t_end);
+                }
+                Ok(Status::Ok)
+            }
+            Err(e) => {
+                self.d.state = State::StepFailed;
+                self.d.last_successful_time = e.time;
+                self.d.last_step_status = Status::Discard;
+                self.d.terminated = true;
+                Err(FmiError {
+                    status: Status::Discard,
+                    message: format!(
+                        "step [{tc}, {t_end}] not completed: {e}; fmi2LastSuccessfulTime = {}",
+                        e.time
+                    ),
+                })
+            }
+        }
+    }
+
+    fn get_status(&self, kind: i32) -> FmiResult<Status> {
+        match kind {
+            DO_STEP_STATUS => Ok(self.d.last_step_status),
+            _ => Err(discard(format!(
+                "fmi2GetStatus: status kind {kind} is not provided"
+            ))),
+        }
+    }
+
+    fn get_real_status(&self, kind: i32) -> FmiResult<f64> {
+        match kind {
+            LAST_SUCCESSFUL_TIME => Ok(self.d.last_successful_time),
+            _ => Err(discard(format!(
+                "fmi2GetRealStatus: status kind {kind} is not provided"
+            ))),
+        }
+    }
+
+    fn get_integer_status(&self, kind: i32) -> FmiResult<i32> {
+        Err(discard(format!(
+            "fmi2GetIntegerStatus: status kind {kind} is not provided"
+        )))
+    }
+
+    fn get_boolean_status(&self, kind: i32) -> FmiResult<bool> {
+        match kind {
+            TERMINATED => Ok(self.d.terminated),
+            _ => Err(discard(format!(
+                "fmi2GetBooleanStatus: status kind {kind} is not provided"
+            ))),
+        }
+    }
+
+    fn get_string_status(&self, kind: i32) -> FmiResult<*const c_char> {
+        Err(discard(format!(
+            "fmi2GetStringStatus: status kind {kind} is not provided (no asynchronous steps)"
+        )))
+    }
+
+    /// fmi2GetFMUstate: a new state (`None`), or overwrite the registered state `handle` in
+    /// place. Returns the handle.
+    fn get_fmu_state(&mut self, handle: Option<usize>) -> FmiResult<usize> {
+        match handle {
+            None => Ok(self.fmu_states.insert(self.d.clone())),
+            Some(h) => {
+                self.fmu_states.get_mut(h)?.clone_from(&self.d);
+                Ok(h)
+            }
+        }
+    }
+
+    /// fmi2SetFMUstate.
+    fn set_fmu_state(&mut self, handle: usize) -> FmiResult {
+        self.d.clone_from(self.fmu_states.get(handle)?);
+        Ok(Status::Ok)
+    }
+
+    /// fmi2FreeFMUstate.
+    fn free_fmu_state(&mut self, handle: usize) -> FmiResult {
+        self.fmu_states.remove(handle)?;
+        Ok(Status::Ok)
+    }
+
+    /// fmi2SerializeFMUstate (and its size).
+    fn serialize_fmu_state(&self, handle: usize) -> FmiResult<Vec<u8>> {
+        Ok(self.serialize(self.fmu_states.get(handle)?))
+    }
+
+    /// fmi2DeSerializeFMUstate: into a new state (`None`) or the registered state `handle`.
+    fn deserialize_fmu_state(&mut self, bytes: &[u8], handle: Option<usize>) -> FmiResult<usize> {
+        let d = self.deserialize(bytes)?;
+        match handle {
+            None => Ok(self.fmu_states.insert(d)),
+            Some(h) => {
+                *self.fmu_states.get_mut(h)? = d;
+                Ok(h)
+            }
+        }
     }
 }
 
