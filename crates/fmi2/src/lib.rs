@@ -4,10 +4,13 @@
 //! registry of FMU states handed out to a master ([`registry`]) and the modelDescription
 //! writer ([`description`]).
 //!
-//! No `unsafe`: the C boundary (pointers, `#[no_mangle]` exports) lives in the FMU's cdylib.
-#![forbid(unsafe_code)]
+//! The C boundary is [`ffi`], the only module with `unsafe`: pointer conversions, the
+//! master's logger, and [`export_fmi2!`], which emits every `#[no_mangle]` function of an FMU
+//! for its [`Slave`] type.
+#![deny(unsafe_code)]
 
 pub mod description;
+pub mod ffi;
 pub mod logging;
 pub mod registry;
 pub mod slave;
