@@ -376,25 +376,13 @@ impl<B> ModelDescription<'_, B> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::variable::{Initial, Variability};
 
     fn var(vr: u32, name: &str, causality: Causality, start: Option<f64>) -> ScalarVariable<()> {
         ScalarVariable {
-            vr,
-            name: name.into(),
             description: format!("the {name}"),
-            causality,
-            variability: Variability::Continuous,
-            initial: (causality == Causality::Output).then_some(Initial::Calculated),
-            ty: VarType::Real,
             unit: "s",
             start,
-            start_string: None,
-            min: None,
-            max: None,
-            positive: false,
-            declared_type: None,
-            binding: (),
+            ..ScalarVariable::new(vr, name, VarType::Real, causality, ())
         }
     }
 

@@ -4,7 +4,7 @@
 
 use crate::logging::{Categories, LogCategory, LogSink};
 use crate::state::{check, Call, State};
-use crate::status::{error, FmiError, FmiResult, Status};
+use crate::status::{discard, error, FmiError, FmiResult, Status};
 use std::ffi::c_char;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
@@ -144,6 +144,30 @@ pub trait Slave: Sized {
     fn get_string_status(&self, kind: i32) -> FmiResult<*const c_char>;
 }
 
+/// fmi2StatusKind.
+pub const DO_STEP_STATUS: i32 = 0;
+pub const PENDING_STATUS: i32 = 1;
+pub const LAST_SUCCESSFUL_TIME: i32 = 2;
+pub const TERMINATED: i32 = 3;
+
+/// The `fmi2Discard` of a status query (`call`) for a kind the slave does not provide.
+pub fn kind_not_provided(call: Call, kind: i32) -> FmiError {
+    discard(format!(
+        "{}: status kind {kind} is not provided",
+        call.name()
+    ))
+}
+
+/// A status query (`call`) of which the slave provides one kind: `value` for it, else
+/// [`kind_not_provided`].
+pub fn status_query<T>(call: Call, kind: i32, provided: i32, value: T) -> FmiResult<T> {
+    if kind == provided {
+        Ok(value)
+    } else {
+        Err(kind_not_provided(call, kind))
+    }
+}
+
 /// The text of a panic payload.
 pub fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
     if let Some(s) = p.downcast_ref::<&str>() {
@@ -193,10 +217,7 @@ pub fn run<S: Slave>(slave: &mut S, call: Call, f: impl FnOnce(&mut S) -> FmiRes
 mod tests {
     use super::*;
     use crate::registry::StateRegistry;
-    use crate::status::discard;
-    use crate::variable::{
-        refuse_output, resolve, Causality, Initial, ScalarVariable, VarType, Variability,
-    };
+    use crate::variable::{refuse_output, resolve, Causality, ScalarVariable, VarType};
     use std::sync::{Arc, Mutex};
 
     type Log = Arc<Mutex<Vec<(Status, String, String)>>>;
@@ -228,23 +249,10 @@ mod tests {
     const T: f64 = 0.5;
 
     fn variable(vr: u32, name: &str, causality: Causality) -> ScalarVariable<()> {
-        let input = causality == Causality::Input;
         ScalarVariable {
-            vr,
-            name: name.into(),
-            description: String::new(),
-            causality,
-            variability: Variability::Continuous,
-            initial: (!input).then_some(Initial::Calculated),
-            ty: VarType::Real,
             unit: "1",
-            start: input.then_some(0.0),
-            start_string: None,
-            min: None,
-            max: None,
-            positive: false,
-            declared_type: None,
-            binding: (),
+            start: (causality == Causality::Input).then_some(0.0),
+            ..ScalarVariable::new(vr, name, VarType::Real, causality, ())
         }
     }
 

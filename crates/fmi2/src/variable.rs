@@ -167,6 +167,28 @@ pub struct ScalarVariable<B> {
 }
 
 impl<B> ScalarVariable<B> {
+    /// A variable without description, unit, start value, range or declared type, with the
+    /// `initial` the standard defaults to for outputs (calculated) written and none otherwise.
+    pub fn new(vr: u32, name: &str, ty: VarType, causality: Causality, binding: B) -> Self {
+        ScalarVariable {
+            vr,
+            name: name.into(),
+            description: String::new(),
+            causality,
+            variability: Variability::Continuous,
+            initial: (causality == Causality::Output).then_some(Initial::Calculated),
+            ty,
+            unit: "",
+            start: None,
+            start_string: None,
+            min: None,
+            max: None,
+            positive: false,
+            declared_type: None,
+            binding,
+        }
+    }
+
     /// The legal-combination check ([`check_attributes`]) and a declared type whose range is
     /// the variable's.
     pub fn check(&self) -> Result<(), String> {

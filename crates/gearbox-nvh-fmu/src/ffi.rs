@@ -15,6 +15,7 @@ mod tests {
     use super::*;
     use crate::instance::{LogSink, Status};
     use crate::state::Call;
+    use fmi2_cs::Slave;
     use std::sync::{Arc, Mutex};
 
     struct Sink(Arc<Mutex<Vec<(Status, String, String)>>>);
@@ -32,7 +33,7 @@ mod tests {
         let log = Arc::new(Mutex::new(Vec::new()));
         let m = gearbox_nvh::model::Model::benchmark();
         let guid = crate::description::guid(&m, &crate::VariableTable::new(&m));
-        let inst = Instance::new("p", &guid, None, false, Box::new(Sink(log.clone())))
+        let inst = Instance::instantiate("p", &guid, None, false, Box::new(Sink(log.clone())))
             .map_err(|e| e.1)
             .unwrap();
         let c = Box::into_raw(Box::new(inst)) as Fmi2Component;

@@ -27,7 +27,7 @@
 //!   descriptors the simulator runs with, so restoring one never reads a file.
 
 use crate::description::{self, MAX_OUTPUT_DERIVATIVE_ORDER};
-use crate::state::State;
+use crate::state::{Call, State};
 use crate::uri;
 use crate::variables::{
     Binding, Causality, DerivativeSource, ExcitationSource, VarType, VariableTable,
@@ -42,14 +42,12 @@ use gearbox_nvh::transient::{Simulator, SolverOptions};
 use std::ffi::{c_char, CString};
 use std::path::{Path, PathBuf};
 
+use fmi2_cs::slave::{kind_not_provided, status_query};
 use fmi2_cs::{discard, LogCategory, Logger, Slave, StateRegistry};
 pub use fmi2_cs::{error, FmiError, FmiResult, LogSink, Status};
 
 /// fmi2StatusKind.
-pub const DO_STEP_STATUS: i32 = 0;
-pub const PENDING_STATUS: i32 = 1;
-pub const LAST_SUCCESSFUL_TIME: i32 = 2;
-pub const TERMINATED: i32 = 3;
+pub use fmi2_cs::slave::{DO_STEP_STATUS, LAST_SUCCESSFUL_TIME, PENDING_STATUS, TERMINATED};
 
 /// Everything an FMU state captures: the mutable part of an instance.
 #[derive(Debug, Clone)]
@@ -151,67 +149,6 @@ fn normalise_guid(g: &str) -> String {
 }
 
 impl Instance {
-    /// fmi2Instantiate (Co-Simulation): load the model, check the GUID.
-    pub fn new(
-        name: &str,
-        guid: &str,
-        location: Option<&str>,
-        logging_on: bool,
-        sink: Box<dyn LogSink>,
-    ) -> Result<Instance, (Box<dyn LogSink>, String)> {
-        let base = match load_model(location) {
-            Ok(m) => m,
-            Err(e) => return Err((sink, e)),
-        };
-        let resources = match location {
-            Some(l) if !l.trim().is_empty() => match uri::resource_dir(l) {
-                Ok(d) => Some(d),
-                Err(e) => return Err((sink, e)),
-            },
-            _ => None,
-        };
-        let packaged = match resources.as_deref().map(packaged_descriptor) {
-            Some(Ok(p)) => p,
-            Some(Err(e)) => return Err((sink, e)),
-            None => None,
-        };
-        if let (Some((f, d)), Some(m)) = (&packaged, base.spec().meshes.first()) {
-            if let Err(e) = Excitation::from_descriptor(m, d) {
-                return Err((
-                    sink,
-                    format!("the packaged excitation descriptor resources/{f}: {e}"),
-                ));
-            }
-        }
-        let table = VariableTable::new(&base);
-        let own = description::guid(&base, &table);
-        if normalise_guid(guid) != normalise_guid(&own) {
-            let msg = format!(
-                "GUID mismatch: the master passed {guid} but the model in the resources (model `{}`) has {own}; the modelDescription.xml does not belong to this model file",
-                base.spec().name
-            );
-            return Err((sink, msg));
-        }
-        let d = match Self::initial(&base, &table) {
-            Ok(d) => d,
-            Err(e) => return Err((sink, e.message)),
-        };
-        Ok(Instance {
-            name: name.to_string(),
-            guid: own,
-            base,
-            table,
-            exc: ExcitationContext {
-                resources,
-                packaged,
-            },
-            strings: Vec::new(),
-            logger: Logger::new(logging_on, sink),
-            d,
-            fmu_states: StateRegistry::default(),
-        })
-    }
-
     /// The state after instantiation; its simulator holds the inputs' start values.
     fn initial(base: &Model, table: &VariableTable) -> FmiResult<Dynamic> {
         let n_mesh = base.spec().meshes.len();
@@ -682,6 +619,7 @@ impl Instance {
 }
 
 impl Slave for Instance {
+    /// fmi2Instantiate (Co-Simulation): load the model, check the GUID.
     fn instantiate(
         name: &str,
         guid: &str,
@@ -689,7 +627,57 @@ impl Slave for Instance {
         logging_on: bool,
         sink: Box<dyn LogSink>,
     ) -> Result<Instance, (Box<dyn LogSink>, String)> {
-        Instance::new(name, guid, location, logging_on, sink)
+        let base = match load_model(location) {
+            Ok(m) => m,
+            Err(e) => return Err((sink, e)),
+        };
+        let resources = match location {
+            Some(l) if !l.trim().is_empty() => match uri::resource_dir(l) {
+                Ok(d) => Some(d),
+                Err(e) => return Err((sink, e)),
+            },
+            _ => None,
+        };
+        let packaged = match resources.as_deref().map(packaged_descriptor) {
+            Some(Ok(p)) => p,
+            Some(Err(e)) => return Err((sink, e)),
+            None => None,
+        };
+        if let (Some((f, d)), Some(m)) = (&packaged, base.spec().meshes.first()) {
+            if let Err(e) = Excitation::from_descriptor(m, d) {
+                return Err((
+                    sink,
+                    format!("the packaged excitation descriptor resources/{f}: {e}"),
+                ));
+            }
+        }
+        let table = VariableTable::new(&base);
+        let own = description::guid(&base, &table);
+        if normalise_guid(guid) != normalise_guid(&own) {
+            let msg = format!(
+                "GUID mismatch: the master passed {guid} but the model in the resources (model `{}`) has {own}; the modelDescription.xml does not belong to this model file",
+                base.spec().name
+            );
+            return Err((sink, msg));
+        }
+        let d = match Self::initial(&base, &table) {
+            Ok(d) => d,
+            Err(e) => return Err((sink, e.message)),
+        };
+        Ok(Instance {
+            name: name.to_string(),
+            guid: own,
+            base,
+            table,
+            exc: ExcitationContext {
+                resources,
+                packaged,
+            },
+            strings: Vec::new(),
+            logger: Logger::new(logging_on, sink),
+            d,
+            fmu_states: StateRegistry::default(),
+        })
     }
 
     fn logger(&self) -> &Logger {
@@ -963,36 +951,21 @@ impl Slave for Instance {
     }
 
     fn get_status(&self, kind: i32) -> FmiResult<Status> {
-        match kind {
-            DO_STEP_STATUS => Ok(self.d.last_step_status),
-            _ => Err(discard(format!(
-                "fmi2GetStatus: status kind {kind} is not provided"
-            ))),
-        }
+        let s = self.d.last_step_status;
+        status_query(Call::GetStatus, kind, DO_STEP_STATUS, s)
     }
 
     fn get_real_status(&self, kind: i32) -> FmiResult<f64> {
-        match kind {
-            LAST_SUCCESSFUL_TIME => Ok(self.d.last_successful_time),
-            _ => Err(discard(format!(
-                "fmi2GetRealStatus: status kind {kind} is not provided"
-            ))),
-        }
+        let t = self.d.last_successful_time;
+        status_query(Call::GetRealStatus, kind, LAST_SUCCESSFUL_TIME, t)
     }
 
     fn get_integer_status(&self, kind: i32) -> FmiResult<i32> {
-        Err(discard(format!(
-            "fmi2GetIntegerStatus: status kind {kind} is not provided"
-        )))
+        Err(kind_not_provided(Call::GetIntegerStatus, kind))
     }
 
     fn get_boolean_status(&self, kind: i32) -> FmiResult<bool> {
-        match kind {
-            TERMINATED => Ok(self.d.terminated),
-            _ => Err(discard(format!(
-                "fmi2GetBooleanStatus: status kind {kind} is not provided"
-            ))),
-        }
+        status_query(Call::GetBooleanStatus, kind, TERMINATED, self.d.terminated)
     }
 
     fn get_string_status(&self, kind: i32) -> FmiResult<*const c_char> {
@@ -1122,7 +1095,7 @@ mod tests {
     fn instance() -> Instance {
         let m = Model::benchmark();
         let guid = description::guid(&m, &VariableTable::new(&m));
-        Instance::new("t", &guid, None, false, Box::new(Quiet))
+        Instance::instantiate("t", &guid, None, false, Box::new(Quiet))
             .map_err(|e| e.1)
             .unwrap()
     }
