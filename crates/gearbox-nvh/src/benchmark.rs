@@ -202,30 +202,37 @@ fn response_rows(model: &Model, rows: &mut Vec<Row>) {
         peak_rpm,
     ));
     let modes = Modes::compute(&model.structure());
-    rows.push(Row::new(
-        "modal_err_2modes_1150",
-        "modal superposition error, 2 modes, 1150 Hz",
-        "%",
-        0.233,
-        5e-4,
-        modal_error(model, &modes, 1150.0, 2),
-    ));
-    rows.push(Row::new(
-        "modal_err_3modes_1150",
-        "modal superposition error, 3 modes, 1150 Hz",
-        "%",
-        0.0024,
-        5e-5,
-        modal_error(model, &modes, 1150.0, 3),
-    ));
-    rows.push(Row::new(
-        "modal_err_3modes_2300",
-        "modal superposition error, 3 modes, 2300 Hz",
-        "%",
-        3.52,
-        5e-3,
-        modal_error(model, &modes, 2300.0, 3),
-    ));
+    // (id, label, paper value [%], tolerance, frequency [Hz], modes kept)
+    let modal_rows = [
+        (
+            "modal_err_2modes_1150",
+            "modal superposition error, 2 modes, 1150 Hz",
+            0.233,
+            5e-4,
+            1150.0,
+            2,
+        ),
+        (
+            "modal_err_3modes_1150",
+            "modal superposition error, 3 modes, 1150 Hz",
+            0.0024,
+            5e-5,
+            1150.0,
+            3,
+        ),
+        (
+            "modal_err_3modes_2300",
+            "modal superposition error, 3 modes, 2300 Hz",
+            3.52,
+            5e-3,
+            2300.0,
+            3,
+        ),
+    ];
+    for (id, label, paper, tol, f, kept) in modal_rows {
+        let err = modal_error(model, &modes, f, kept);
+        rows.push(Row::new(id, label, "%", paper, tol, err));
+    }
 }
 
 fn variability_rows(

@@ -721,27 +721,28 @@ impl Simulator {
         Ok(())
     }
 
-    fn check_input(&self, input: Input, value: f64) -> Result<(), SimError> {
-        if self.signal(input).is_none() {
-            return Err(self.error(
-                SimErrorKind::Input,
-                format!("the model has no input {input:?}"),
-            ));
+    /// An input refused for `reason`.
+    fn input_error(&self, reason: String) -> SimError {
+        self.error(SimErrorKind::Input, reason)
+    }
+
+    /// The name of `input`, or an error when the model does not have it.
+    fn known_input(&self, input: Input) -> Result<String, SimError> {
+        match self.signal(input) {
+            Some(_) => Ok(self.input_name(input)),
+            None => Err(self.input_error(format!("the model has no input {input:?}"))),
         }
+    }
+
+    fn check_input(&self, input: Input, value: f64) -> Result<(), SimError> {
+        let name = self.known_input(input)?;
         if !value.is_finite() {
-            return Err(self.error(
-                SimErrorKind::Input,
-                format!("input {} = {value} is not finite", self.input_name(input)),
-            ));
+            return Err(self.input_error(format!("input {name} = {value} is not finite")));
         }
         if matches!(input, Input::KmExt(_)) && value <= 0.0 {
-            return Err(self.error(
-                SimErrorKind::Input,
-                format!(
-                    "input {} = {value} must be a positive stiffness",
-                    self.input_name(input)
-                ),
-            ));
+            return Err(self.input_error(format!(
+                "input {name} = {value} must be a positive stiffness"
+            )));
         }
         Ok(())
     }
@@ -766,24 +767,14 @@ impl Simulator {
         order: u32,
         value: f64,
     ) -> Result<(), SimError> {
-        if self.signal(input).is_none() {
-            return Err(self.error(
-                SimErrorKind::Input,
-                format!("the model has no input {input:?}"),
-            ));
-        }
-        let name = self.input_name(input);
+        let name = self.known_input(input)?;
         if !(1..=2).contains(&order) {
-            return Err(self.error(
-                SimErrorKind::Input,
-                format!("input {name}: derivative order {order} is not supported (1 or 2)"),
-            ));
+            return Err(self.input_error(format!(
+                "input {name}: derivative order {order} is not supported (1 or 2)"
+            )));
         }
         if !value.is_finite() {
-            return Err(self.error(
-                SimErrorKind::Input,
-                format!("input {name}: derivative {value} is not finite"),
-            ));
+            return Err(self.input_error(format!("input {name}: derivative {value} is not finite")));
         }
         self.set_input_derivative(input, order, value);
         Ok(())
