@@ -43,17 +43,28 @@ fn torque_driven_model_validates_and_exposes_torque_inputs() {
             && names.contains(&"op_load_torque".to_string())
     );
     assert!(!names.contains(&"op_speed".to_string()));
-    // The same file speed-driven has a free drivetrain rotation: refused, naming it.
+    // The same file speed-driven: the drive holds the pinion at the speed input, the gear is
+    // measured from the rigid rotation, and the load torque presses the mesh: its static force
+    // is the moment balance of the gear, T_L / r_bg (29.13 N m / 87.39 mm = 333.3 N).
     let text = serde_json::to_string(model.spec())
         .unwrap()
         .replace("\"torque\"", "\"speed\"");
-    let err = Model::from_json(&text, "speed-driven")
-        .unwrap_err()
-        .to_string();
+    let speed = Model::from_json(&text, "speed-driven").unwrap_or_else(|e| panic!("{e}"));
+    let s = speed.structure();
+    assert_eq!(s.held.as_deref(), Some("gr_pinion"));
+    assert_eq!(s.names, ["gr_gear"]);
+    let sim = Simulator::new(&speed, &SolverOptions::default()).unwrap();
+    let force = sim.outputs()[output_index(&speed, "gr_mesh_force")];
+    let expected = 10.0 / RP;
     assert!(
-        err.contains("rigid-body mode of gr_pinion, gr_gear"),
-        "{err}"
+        (force - expected).abs() < 1e-9 * expected,
+        "static mesh force {force} N, moment balance {expected} N"
     );
+    // The speed outputs follow the tooth ratio exactly.
+    let wp = sim.outputs()[output_index(&speed, "gr_pinion_speed")];
+    let wg = sim.outputs()[output_index(&speed, "gr_gear_speed")];
+    assert!((wp - 3000.0).abs() < 1e-12 * 3000.0, "{wp}");
+    assert!((wg - 3000.0 * RP / RG).abs() < 1e-12 * wg, "{wg}");
 }
 
 #[test]

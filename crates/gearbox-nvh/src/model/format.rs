@@ -25,6 +25,10 @@ pub struct ModelFile {
     pub meshes: Vec<Mesh>,
     #[serde(default)]
     pub bearings: Vec<Bearing>,
+    /// Linear stiffness and damping blocks over several coordinates (beam elements, bearing
+    /// matrices): what a single spring between two coordinates cannot express.
+    #[serde(default)]
+    pub matrices: Vec<MatrixElement>,
     #[serde(default)]
     pub operating: Operating,
     pub acoustics: Option<Acoustics>,
@@ -187,6 +191,25 @@ pub struct Mesh {
     /// Fourier variation) or `external` (the streamed input `<mesh>_km_ext`).
     #[serde(default)]
     pub stiffness_source: StiffnessSource,
+    /// Rotational coordinate of the carrier the pinion's axis turns with (planet meshes): the
+    /// mesh phase is then `z_p * (theta_p - theta_carrier)`.
+    pub carrier: Option<String>,
+    /// Constant added to the mesh phase, rad of mesh phase (planet phasing).
+    #[serde(default)]
+    pub phase_offset: f64,
+}
+
+/// A linear element over `coordinates`: the force on them is `-K q_e - C q_e'`. `ground` in
+/// the list is a fixed coordinate (its row and column are dropped).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MatrixElement {
+    pub name: String,
+    pub coordinates: Vec<String>,
+    /// Symmetric positive semi-definite, SI units of the coordinates (N/m, N/rad, N m/rad).
+    pub stiffness: Vec<Vec<f64>>,
+    /// Symmetric positive semi-definite; absent = zero (Rayleigh beta applies to `stiffness`).
+    pub damping: Option<Vec<Vec<f64>>>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -217,6 +240,9 @@ pub struct Bearing {
     /// Load exponent n: 1 linear, 1.5 ball, 10/9 roller.
     #[serde(default = "one_f64")]
     pub exponent: f64,
+    /// Name of the force output; default `<name>_force` (a drivetrain bearing's directions
+    /// are `<bearing>_force_x`, `_y`, `_z`).
+    pub force_output: Option<String>,
 }
 
 fn one_f64() -> f64 {
@@ -240,9 +266,15 @@ pub struct Operating {
     /// Driving torque on the pinion of the first mesh, N m (torque-driven models).
     #[serde(default)]
     pub drive_torque: f64,
-    /// Load torque on the gear of the first mesh, N m, opposing its rotation.
+    /// Load torque on the output coordinate, N m, opposing its rotation.
     #[serde(default)]
     pub load_torque: f64,
+    /// Rotational coordinate of the input shaft (speed or drive torque); default: the first
+    /// mesh's pinion.
+    pub input: Option<String>,
+    /// Rotational coordinate carrying the load torque; default: the gear at the end of the
+    /// first mesh's train (the last mesh whose gear drives nothing further).
+    pub output: Option<String>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -269,6 +301,8 @@ impl Default for Operating {
             drive: Drive::Speed,
             drive_torque: 0.0,
             load_torque: 0.0,
+            input: None,
+            output: None,
         }
     }
 }

@@ -3,6 +3,7 @@
 
 pub mod error;
 pub mod format;
+pub mod kinematics;
 pub mod params;
 pub mod structure;
 pub mod validate;
@@ -74,11 +75,11 @@ impl Model {
     pub fn new(spec: ModelFile, source: &str) -> Result<Model, ModelError> {
         let mut errors = validate::check(&spec);
         if errors.is_empty() {
-            let free_rotation_ok = spec.operating.drive == format::Drive::Torque;
-            errors.extend(rigid_body_modes(
-                &Structure::assemble(&spec),
-                free_rotation_ok,
-            ));
+            let (structure, problems) = Structure::assemble_checked(&spec);
+            errors.extend(problems);
+            if errors.is_empty() {
+                errors.extend(rigid_body_modes(&structure));
+            }
         }
         if errors.is_empty() {
             Ok(Model { spec })
@@ -131,9 +132,10 @@ fn strip_position(msg: &str) -> String {
 }
 
 /// Rigid-body modes of the linearised stiffness (meshes at their mean stiffness): each one is
-/// reported with the coordinates that move in it. A torque-driven model may rotate freely:
-/// modes in which only rotational coordinates move are then allowed.
-fn rigid_body_modes(s: &Structure, free_rotation_ok: bool) -> Vec<FieldError> {
+/// reported with the coordinates that move in it. A torque-driven train turns freely: its one
+/// rigid rotation (the ratio chain) is allowed, any other rigid-body mode is not.
+fn rigid_body_modes(s: &Structure) -> Vec<FieldError> {
+    let free_rotation_ok = s.free_rotation && s.held.is_none();
     let k = s.k_total();
     let Some((values, vectors)) = generalized_symmetric_eigen(&k, &s.m) else {
         return vec![FieldError::new(
@@ -146,6 +148,7 @@ fn rigid_body_modes(s: &Structure, free_rotation_ok: bool) -> Vec<FieldError> {
         .fold(0.0f64, |a, v| a.max(v.abs()))
         .max(1e-300);
     let mut out = Vec::new();
+    let mut seen_rotation = false;
     for (i, &lambda) in values.iter().enumerate() {
         if lambda > 1e-10 * scale {
             continue;
@@ -159,7 +162,7 @@ fn rigid_body_modes(s: &Structure, free_rotation_ok: bool) -> Vec<FieldError> {
         let rotational_only = (0..s.dof())
             .filter(|&j| col[j].abs() > 1e-6 * peak)
             .all(|j| s.kinds[j] == format::CoordinateKind::Rotational);
-        if free_rotation_ok && rotational_only {
+        if free_rotation_ok && rotational_only && !std::mem::replace(&mut seen_rotation, true) {
             continue;
         }
         out.push(FieldError::new(

@@ -17,10 +17,15 @@ pub struct MeshRow {
     /// Index of the pinion coordinate.
     pub pinion: usize,
     pub gear: usize,
+    /// The pinion coordinate is the speed-held input (then `pinion` is not an index of the
+    /// equations).
+    pub pinion_held: bool,
 }
 
 #[derive(Debug, Clone)]
 pub struct Structure {
+    /// Coordinates of the equations: the model's, without the input coordinate when a speed
+    /// drive holds it (see `held`).
     pub names: Vec<String>,
     pub kinds: Vec<CoordinateKind>,
     pub m: DMatrix<f64>,
@@ -29,11 +34,28 @@ pub struct Structure {
     /// `alpha*M + beta*K_s` plus dampers and bearing damping, without the meshes.
     pub c_s: DMatrix<f64>,
     pub meshes: Vec<MeshRow>,
+    /// The rigid rotation per radian of the input, per coordinate of `names`.
+    pub ratio: Vec<f64>,
+    /// The rotational input coordinate (index into `names`), unless held.
+    pub input: Option<usize>,
+    /// The coordinate carrying the load torque (index into `names`).
+    pub output: Option<usize>,
+    /// The train turns freely: its rigid rotation is a mode of `k_total` (torque drive).
+    pub free_rotation: bool,
+    /// Name of the input coordinate a speed drive holds: it turns exactly with the speed
+    /// input, so it is not a coordinate of the equations; the others are measured from the
+    /// rigid rotation it imposes.
+    pub held: Option<String>,
 }
 
 impl Structure {
     /// Assemble a model file that has passed `validate::check` (names resolve).
     pub fn assemble(model: &ModelFile) -> Structure {
+        Self::assemble_checked(model).0
+    }
+
+    /// Assemble, with the problems of the ratio chain (`kinematics::solve`).
+    pub fn assemble_checked(model: &ModelFile) -> (Structure, Vec<super::FieldError>) {
         let n = model.coordinates.len();
         let names: Vec<String> = model.coordinates.iter().map(|c| c.name.clone()).collect();
         let index = |name: &str| names.iter().position(|x| x == name);
@@ -53,21 +75,79 @@ impl Structure {
             add_link(&mut k_s, index(&b.from), index(&b.to), b.stiffness);
             add_link(&mut c_extra, index(&b.from), index(&b.to), b.damping);
         }
-        let (alpha, beta) = (model.rayleigh.alpha, model.rayleigh.beta);
-        let c_s = &m * alpha + &k_s * beta + c_extra;
-        let meshes = model
+        for e in &model.matrices {
+            let idx: Vec<Option<usize>> = e.coordinates.iter().map(|c| index(c)).collect();
+            add_block(&mut k_s, &idx, &e.stiffness);
+            if let Some(d) = &e.damping {
+                add_block(&mut c_extra, &idx, d);
+            }
+        }
+        let kinds: Vec<CoordinateKind> = model.coordinates.iter().map(|c| c.kind).collect();
+        let beta = model.rayleigh.beta;
+        let meshes: Vec<MeshRow> = model
             .meshes
             .iter()
             .map(|mesh| mesh_row(mesh, model, &index, n, beta))
             .collect();
-        Structure {
+        let mut k_total = k_s.clone();
+        for mesh in &meshes {
+            k_total += &mesh.g * mesh.g.transpose() * mesh.k_mean;
+        }
+        let (kin, errors) = super::kinematics::solve(model, &kinds, &k_total, &meshes);
+        // Mass-proportional damping acts on the deformation only: the rigid rotation of a
+        // freely turning train is projected out of `alpha*M` (no drag on the free rotation).
+        let r = DVector::from_vec(kin.ratio.clone());
+        let mut m_elastic = m.clone();
+        if kin.free && model.operating.drive == Drive::Torque {
+            let mr = &m * &r;
+            let rmr = r.dot(&mr);
+            if rmr > 0.0 {
+                m_elastic -= &mr * mr.transpose() / rmr;
+            }
+        }
+        let c_s = &m_elastic * model.rayleigh.alpha + &k_s * beta + c_extra;
+        let mut s = Structure {
             names,
-            kinds: model.coordinates.iter().map(|c| c.kind).collect(),
+            kinds,
             m,
             k_s,
             c_s,
             meshes,
+            ratio: kin.ratio.clone(),
+            input: kin.input,
+            output: kin.output,
+            free_rotation: kin.free,
+            held: None,
+        };
+        if kin.free && model.operating.drive == Drive::Speed {
+            if let Some(i) = kin.input {
+                s.hold(i);
+            }
         }
+        (s, errors)
+    }
+
+    /// Remove coordinate `i` (the speed-held input) from the equations.
+    fn hold(&mut self, i: usize) {
+        let keep: Vec<usize> = (0..self.dof()).filter(|&j| j != i).collect();
+        let sub = |a: &DMatrix<f64>| {
+            DMatrix::from_fn(keep.len(), keep.len(), |r, c| a[(keep[r], keep[c])])
+        };
+        self.m = sub(&self.m);
+        self.k_s = sub(&self.k_s);
+        self.c_s = sub(&self.c_s);
+        let shift = |j: usize| if j > i { j - 1 } else { j };
+        for mesh in &mut self.meshes {
+            mesh.g = DVector::from_fn(keep.len(), |r, _| mesh.g[keep[r]]);
+            mesh.pinion_held = mesh.pinion == i;
+            mesh.pinion = shift(mesh.pinion);
+            mesh.gear = shift(mesh.gear);
+        }
+        self.held = Some(self.names.remove(i));
+        self.kinds.remove(i);
+        self.ratio.remove(i);
+        self.input = None;
+        self.output = self.output.filter(|&o| o != i).map(shift);
     }
 
     pub fn dof(&self) -> usize {
@@ -145,5 +225,17 @@ fn mesh_row(
         gear_teeth: mesh.gear.teeth,
         pinion,
         gear,
+        pinion_held: false,
+    }
+}
+
+/// Add a square block over the coordinates `idx` (`None` = ground: dropped).
+fn add_block(k: &mut DMatrix<f64>, idx: &[Option<usize>], block: &[Vec<f64>]) {
+    for (a, row) in block.iter().enumerate() {
+        for (b, &v) in row.iter().enumerate() {
+            if let (Some(Some(i)), Some(Some(j))) = (idx.get(a), idx.get(b)) {
+                k[(*i, *j)] += v;
+            }
+        }
     }
 }

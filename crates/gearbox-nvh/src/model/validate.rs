@@ -6,7 +6,10 @@ use super::format::*;
 use std::collections::{HashMap, HashSet};
 
 /// The naming prefixes of docs/model.md section 3.
-pub const PREFIXES: [&str; 8] = ["geo", "mat", "op", "gr", "brg", "hsg", "ac", "sol"];
+/// `sh` names shafts and their nodes, `pg` planetary stages (drivetrain models).
+pub const PREFIXES: [&str; 10] = [
+    "geo", "mat", "op", "gr", "brg", "hsg", "ac", "sol", "sh", "pg",
+];
 
 struct Checker {
     errors: Vec<FieldError>,
@@ -92,6 +95,9 @@ pub fn check(model: &ModelFile) -> Vec<FieldError> {
     for (i, b) in model.bearings.iter().enumerate() {
         check_bearing(&mut c, &format!("bearings[{i}]"), b, &coords);
     }
+    for (i, e) in model.matrices.iter().enumerate() {
+        check_matrix_element(&mut c, &format!("matrices[{i}]"), e, &coords);
+    }
     check_operating(&mut c, model, &coords);
     check_solver(&mut c, &model.solver);
     if let Some(a) = &model.acoustics {
@@ -175,6 +181,9 @@ fn check_unique_names(c: &mut Checker, model: &ModelFile) {
     }
     for (i, x) in model.bearings.iter().enumerate() {
         add(c, &x.name, format!("bearings[{i}].name"));
+    }
+    for (i, x) in model.matrices.iter().enumerate() {
+        add(c, &x.name, format!("matrices[{i}].name"));
     }
     if let Some(a) = &model.acoustics {
         for (i, x) in a.radiators.iter().enumerate() {
@@ -310,6 +319,14 @@ fn check_mesh(c: &mut Checker, p: &str, m: &Mesh, coords: &HashMap<String, Coord
             ),
         );
     }
+    if let Some(carrier) = &m.carrier {
+        let cp = format!("{p}.carrier");
+        check_coordinate_ref(c, &cp, carrier, coords, false);
+        if coords.get(carrier) == Some(&CoordinateKind::Translational) {
+            c.fail(cp, "the carrier must be a rotational coordinate");
+        }
+    }
+    c.finite(&format!("{p}.phase_offset"), m.phase_offset);
     c.non_negative(&format!("{p}.excitation.force_amp"), m.excitation.force_amp);
     c.finite(&format!("{p}.excitation.phase"), m.excitation.phase);
     if m.excitation.order == 0 {
@@ -319,6 +336,7 @@ fn check_mesh(c: &mut Checker, p: &str, m: &Mesh, coords: &HashMap<String, Coord
 
 fn check_operating(c: &mut Checker, model: &ModelFile, coords: &HashMap<String, CoordinateKind>) {
     let op = &model.operating;
+    check_operating_refs(c, op, coords);
     c.finite("operating.mesh_load", op.mesh_load);
     c.finite("operating.drive_torque", op.drive_torque);
     c.finite("operating.load_torque", op.load_torque);
@@ -332,21 +350,133 @@ fn check_operating(c: &mut Checker, model: &ModelFile, coords: &HashMap<String, 
             "operating.drive",
             "a torque-driven model needs at least one mesh",
         );
+        return;
     }
-    for (i, m) in model.meshes.iter().enumerate() {
-        let sides = [("pinion", &m.pinion), ("gear", &m.gear)];
-        for (side, g) in sides {
-            // Only the first mesh's gear carries the load torque; every pinion sets a phase.
-            if side == "gear" && i > 0 {
-                continue;
-            }
-            if coords.get(&g.coordinate) == Some(&CoordinateKind::Translational) {
-                c.fail(
-                    format!("meshes[{i}].{side}.coordinate"),
-                    "a torque-driven model needs a rotational coordinate here (its angle sets the mesh phase and carries the torque)",
-                );
+    // The drive torque acts on the input, the load torque on the output: both must turn.
+    let first = &model.meshes[0].pinion.coordinate;
+    let last = &model.meshes[model.meshes.len() - 1].gear.coordinate;
+    let ends = [
+        (
+            "input",
+            op.input.as_ref(),
+            first,
+            "meshes[0].pinion.coordinate",
+        ),
+        (
+            "output",
+            op.output.as_ref(),
+            last,
+            "the last mesh's gear.coordinate",
+        ),
+    ];
+    for (field, given, default, default_path) in ends {
+        let (name, path) = match given {
+            Some(n) => (n, format!("operating.{field}")),
+            None => (
+                default,
+                format!("operating.{field} (default {default_path})"),
+            ),
+        };
+        if coords.get(name) == Some(&CoordinateKind::Translational) {
+            c.fail(
+                path,
+                format!("a torque-driven model needs a rotational coordinate here, `{name}` is translational (it carries the {field} torque)"),
+            );
+        }
+    }
+}
+
+fn check_operating_refs(c: &mut Checker, op: &Operating, coords: &HashMap<String, CoordinateKind>) {
+    for (field, name) in [("input", &op.input), ("output", &op.output)] {
+        if let Some(name) = name {
+            let p = format!("operating.{field}");
+            check_coordinate_ref(c, &p, name, coords, false);
+            if coords.get(name) == Some(&CoordinateKind::Translational) {
+                c.fail(p, format!("`{name}` must be a rotational coordinate"));
             }
         }
+    }
+}
+
+/// A matrix element: known coordinates, square finite blocks of the list's size, symmetric and
+/// positive semi-definite (an element that could give energy would make the model unstable).
+fn check_matrix_element(
+    c: &mut Checker,
+    p: &str,
+    e: &MatrixElement,
+    coords: &HashMap<String, CoordinateKind>,
+) {
+    c.element_name(&format!("{p}.name"), &e.name, &PREFIXES);
+    if e.coordinates.is_empty() {
+        c.fail(
+            format!("{p}.coordinates"),
+            "at least one coordinate is needed",
+        );
+    }
+    let mut seen = HashSet::new();
+    for (j, name) in e.coordinates.iter().enumerate() {
+        check_coordinate_ref(c, &format!("{p}.coordinates[{j}]"), name, coords, true);
+        if name != GROUND && !seen.insert(name.as_str()) {
+            c.fail(
+                format!("{p}.coordinates[{j}]"),
+                format!("`{name}` appears twice"),
+            );
+        }
+    }
+    check_block(
+        c,
+        &format!("{p}.stiffness"),
+        &e.stiffness,
+        e.coordinates.len(),
+    );
+    if let Some(d) = &e.damping {
+        check_block(c, &format!("{p}.damping"), d, e.coordinates.len());
+    }
+}
+
+fn check_block(c: &mut Checker, p: &str, block: &[Vec<f64>], n: usize) {
+    if block.len() != n || block.iter().any(|r| r.len() != n) {
+        c.fail(
+            p,
+            format!("must be a {n} x {n} matrix (one row and column per coordinate)"),
+        );
+        return;
+    }
+    let mut ok = true;
+    for (i, row) in block.iter().enumerate() {
+        for (j, &v) in row.iter().enumerate() {
+            ok &= c.finite(&format!("{p}[{i}][{j}]"), v);
+        }
+    }
+    if !ok {
+        return;
+    }
+    let scale = block.iter().flatten().fold(0.0f64, |a, v| a.max(v.abs()));
+    for i in 0..n {
+        for j in 0..i {
+            if (block[i][j] - block[j][i]).abs() > 1e-9 * scale {
+                c.fail(
+                    format!("{p}[{i}][{j}]"),
+                    format!(
+                        "the matrix must be symmetric: [{i}][{j}] = {} but [{j}][{i}] = {}",
+                        block[i][j], block[j][i]
+                    ),
+                );
+                return;
+            }
+        }
+    }
+    let m = nalgebra::DMatrix::from_fn(n, n, |i, j| block[i][j]);
+    let min = m
+        .symmetric_eigen()
+        .eigenvalues
+        .iter()
+        .fold(f64::INFINITY, |a, &v| a.min(v));
+    if min < -1e-9 * scale {
+        c.fail(
+            p,
+            format!("the matrix must be positive semi-definite: it has the eigenvalue {min:.4e} (it would supply energy)"),
+        );
     }
 }
 
@@ -365,6 +495,9 @@ fn check_harmonics(c: &mut Checker, p: &str, hs: &[Harmonic]) {
 
 fn check_bearing(c: &mut Checker, p: &str, b: &Bearing, coords: &HashMap<String, CoordinateKind>) {
     c.element_name(&format!("{p}.name"), &b.name, &["brg"]);
+    if let Some(out) = &b.force_output {
+        c.element_name(&format!("{p}.force_output"), out, &["brg"]);
+    }
     check_link(c, p, &b.from, &b.to, coords);
     c.non_negative(&format!("{p}.stiffness"), b.stiffness);
     c.non_negative(&format!("{p}.damping"), b.damping);

@@ -283,8 +283,15 @@ impl Simulator {
     /// Outputs of a model, in the order of `outputs()`.
     pub fn output_specs(model: &Model) -> Vec<VariableSpec> {
         let spec = model.spec();
+        let structure = model.structure();
         let mut v = Vec::new();
-        for c in &spec.coordinates {
+        for (name, kind) in structure.names.iter().zip(&structure.kinds) {
+            let c = crate::model::format::Coordinate {
+                name: name.clone(),
+                kind: *kind,
+                mass: None,
+                inertia: None,
+            };
             let rot = c.kind == crate::model::format::CoordinateKind::Rotational;
             let (u, uv, ua) = if rot {
                 ("rad", "rad/s", "rad/s2")
@@ -335,8 +342,9 @@ impl Simulator {
             ));
         }
         for b in &spec.bearings {
+            let name = b.force_output.clone();
             v.push(real(
-                &format!("{}_force", b.name),
+                &name.unwrap_or_else(|| format!("{}_force", b.name)),
                 "N",
                 "bearing force (from -> to positive)",
             ));
@@ -396,6 +404,18 @@ impl Simulator {
             "J",
             "energy balance residual (docs/model.md section 2)",
         ));
+        for shaft in system::shafts(&structure, spec.operating.drive) {
+            v.push(real(
+                &format!("{}_speed", shaft.name),
+                "rpm",
+                &format!("speed of {} (rigid rotation and vibration)", shaft.name),
+            ));
+            v.push(real(
+                &format!("{}_angle", shaft.name),
+                "rad",
+                &format!("angle of {} (rigid rotation and vibration)", shaft.name),
+            ));
+        }
         v
     }
 
@@ -465,23 +485,16 @@ impl Simulator {
     /// set in initialization mode ask for. The work integrals and levels restart.
     pub fn start_from_static_state(&mut self) {
         self.sys.static_state(self.t, &mut self.y);
-        if let Some((pin, gear)) = self.sys.torque {
-            // Rigid rotation at the initial speed: no relative motion in the mesh.
+        if self.sys.torque.is_some() {
+            // Rigid rotation of the whole train at the initial speed: every coordinate turns
+            // with its speed ratio, no mesh or shaft deforms.
             let n = self.sys.n();
             let w = self.sys.omega(0.0);
-            let (gp, gg) = (self.mesh_factor(pin), self.mesh_factor(gear));
-            self.y[n + pin] = w;
-            self.y[n + gear] = if gg != 0.0 { -w * gp / gg } else { 0.0 };
+            for (i, r) in self.sys.ratio.iter().enumerate() {
+                self.y[n + i] = w * r;
+            }
         }
         self.begin();
-    }
-
-    fn mesh_factor(&self, i: usize) -> f64 {
-        self.sys.meshes[0]
-            .g
-            .iter()
-            .find(|(j, _)| *j == i)
-            .map_or(0.0, |&(_, g)| g)
     }
 
     /// Take the current `(t, y)` as the start: modes, energy reference, acoustics.
@@ -1137,6 +1150,15 @@ impl Simulator {
         let supplied =
             w[W_EXT] + w[W_PARAM] + w[W_TE] - w[D_STRUCT] - w[D_MESH] + self.energy_jumps;
         push(e - self.e0 - supplied);
+        let (theta, omega) = match self.sys.layout.theta {
+            Some(it) => (y[it], self.sys.omega(t)),
+            None => (0.0, 0.0),
+        };
+        for shaft in &self.sys.shafts {
+            let (q, v) = shaft.index.map_or((0.0, 0.0), |i| (y[i], y[n + i]));
+            push((shaft.ratio * omega + v) * (30.0 / std::f64::consts::PI));
+            push(shaft.ratio * theta + q);
+        }
     }
 
     /// Current outputs in the order of `output_specs` (Integer outputs as whole numbers).

@@ -36,10 +36,14 @@ pub struct Layout {
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum PhaseSource {
-    /// `theta_p` integrated from the speed input.
-    Speed,
-    /// The angle of a rotational coordinate.
-    Coordinate(usize),
+    /// `theta_p` integrated from the speed input, times the pinion's speed ratio (relative to
+    /// its carrier).
+    Speed { ratio: f64 },
+    /// The angle of a rotational coordinate, relative to its carrier's.
+    Coordinate {
+        pinion: usize,
+        carrier: Option<usize>,
+    },
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -53,6 +57,8 @@ pub struct MeshModel {
     pub z_p: f64,
     pub z_g: f64,
     pub phase: PhaseSource,
+    /// Added to the mesh phase, rad (planet phasing).
+    pub phase_offset: f64,
     /// The gear's rotational coordinate (tooth-indexed data in torque-driven models).
     pub gear_coordinate: Option<usize>,
     /// The mesh's excitation with its streamed inputs `<mesh>_te_ext` and `<mesh>_km_ext`.
@@ -139,8 +145,14 @@ pub struct System {
     c_s: Vec<f64>,
     pub meshes: Vec<MeshModel>,
     pub bearings: Vec<BearingModel>,
-    /// (pinion, gear) coordinates carrying drive and load torque.
+    /// (input, output) coordinates carrying drive and load torque (torque drive).
     pub torque: Option<(usize, usize)>,
+    /// Output coordinate carrying the load torque under a speed drive that holds the input.
+    pub speed_load: Option<usize>,
+    /// Per coordinate: rigid rotation per radian of the input.
+    pub ratio: Vec<f64>,
+    /// The rotational coordinates with speed and angle outputs.
+    pub shafts: Vec<Shaft>,
     pub inputs: Inputs,
     /// Contact mode per mesh, then per bearing: 1, 0, -1.
     pub mode: Vec<i8>,
@@ -170,6 +182,8 @@ impl System {
             len: acc + N_WORK,
             n_err: acc,
         };
+        let carrier =
+            |m: &crate::model::format::Mesh| m.carrier.as_deref().and_then(|c| s.index_of(c));
         let meshes: Vec<MeshModel> = spec
             .meshes
             .iter()
@@ -185,13 +199,19 @@ impl System {
                 backlash: m.backlash,
                 z_p: f64::from(m.pinion.teeth),
                 z_g: f64::from(m.gear.teeth),
-                gear_coordinate: (spec.coordinates[row.gear].kind == CoordinateKind::Rotational)
+                gear_coordinate: (s.kinds[row.gear] == CoordinateKind::Rotational)
                     .then_some(row.gear),
                 phase: if speed_driven {
-                    PhaseSource::Speed
+                    PhaseSource::Speed {
+                        ratio: pinion_ratio(&s, row) - carrier(m).map_or(0.0, |c| s.ratio[c]),
+                    }
                 } else {
-                    PhaseSource::Coordinate(row.pinion)
+                    PhaseSource::Coordinate {
+                        pinion: row.pinion,
+                        carrier: carrier(m),
+                    }
                 },
+                phase_offset: m.phase_offset,
                 exc: Excitation {
                     external_stiffness: m.stiffness_source == StiffnessSource::External,
                     ..Excitation::from_mesh(m)
@@ -223,7 +243,12 @@ impl System {
                 }
             })
             .collect();
-        let torque = (!speed_driven).then(|| (s.meshes[0].pinion, s.meshes[0].gear));
+        let torque = if speed_driven {
+            None
+        } else {
+            s.input.zip(s.output)
+        };
+        let speed_load = if s.held.is_some() { s.output } else { None };
         let mut roots = Vec::new();
         for (j, m) in meshes.iter().enumerate() {
             if m.backlash > 0.0 {
@@ -248,7 +273,7 @@ impl System {
                 }
             }
         }
-        let (atol_v, rtol_v) = tolerances(model, &layout, rtol, atol);
+        let (atol_v, rtol_v) = tolerances(model, &s, &layout, rtol, atol);
         let row_major = |m: &nalgebra::DMatrix<f64>| {
             let mut v = vec![0.0; n * n];
             for i in 0..n {
@@ -280,6 +305,9 @@ impl System {
             meshes,
             bearings,
             torque,
+            speed_load,
+            ratio: s.ratio.clone(),
+            shafts: shafts(&s, spec.operating.drive),
             roots,
             atol: atol_v,
             rtol: rtol_v,
@@ -325,11 +353,19 @@ impl System {
     pub fn phase(&self, j: usize, t: f64, y: &[f64]) -> (f64, f64) {
         let m = &self.meshes[j];
         match m.phase {
-            PhaseSource::Speed => {
+            PhaseSource::Speed { ratio } => {
                 let th = self.layout.theta.map_or(0.0, |i| y[i]);
-                (m.z_p * th, m.z_p * self.omega(t))
+                let z = m.z_p * ratio;
+                (z * th + m.phase_offset, z * self.omega(t))
             }
-            PhaseSource::Coordinate(i) => (m.z_p * y[i], m.z_p * y[self.layout.n + i]),
+            PhaseSource::Coordinate { pinion, carrier } => {
+                let n = self.layout.n;
+                let (a, w) = match carrier {
+                    Some(c) => (y[pinion] - y[c], y[n + pinion] - y[n + c]),
+                    None => (y[pinion], y[n + pinion]),
+                };
+                (m.z_p * a + m.phase_offset, m.z_p * w)
+            }
         }
     }
 
@@ -347,10 +383,12 @@ impl System {
         let m = &self.meshes[j];
         let n = self.layout.n;
         match (m.phase, m.gear_coordinate) {
-            (PhaseSource::Coordinate(p), Some(g)) => [y[p], y[n + p], y[g], y[n + g]],
+            (PhaseSource::Coordinate { pinion: p, .. }, Some(g)) => {
+                [y[p], y[n + p], y[g], y[n + g]]
+            }
             _ => {
                 let (phi, phid) = self.phase(j, t, y);
-                let (tp, wp) = (phi / m.z_p, phid / m.z_p);
+                let (tp, wp) = ((phi - m.phase_offset) / m.z_p, phid / m.z_p);
                 [tp, wp, tp * m.z_p / m.z_g, wp * m.z_p / m.z_g]
             }
         }
@@ -505,6 +543,23 @@ impl System {
             f[pin] += td;
             f[gear] -= tl;
             p_ext += td * v[pin] - tl * v[gear];
+        }
+        if let Some(out) = self.speed_load {
+            // Measured from the rigid rotation the held input imposes: the load torque, and
+            // the inertia of that rotation when the speed changes (d'Alembert).
+            let tl = self.inputs.load_torque.value(t);
+            f[out] -= tl;
+            p_ext -= tl * v[out];
+            let alpha = self.inputs.speed.rate(t) * (PI / 30.0);
+            if alpha != 0.0 {
+                for (i, r) in self.ratio.iter().enumerate() {
+                    if *r != 0.0 {
+                        let fi = -self.m_diag[i] * r * alpha;
+                        f[i] += fi;
+                        p_ext += fi * v[i];
+                    }
+                }
+            }
         }
         for j in 0..self.meshes.len() {
             let s = self.mesh_state(j, t, y);
@@ -692,6 +747,12 @@ impl System {
         if self.torque.is_some() {
             return Err("the model is torque-driven (the mesh phase is a state)".into());
         }
+        if self.speed_load.is_some() {
+            return Err(
+                "the speed drive holds a rotational input (load torque and run-up inertia act on the train)"
+                    .into(),
+            );
+        }
         for m in &self.meshes {
             if m.backlash != 0.0 {
                 return Err(format!("mesh '{}' has backlash", m.name));
@@ -741,37 +802,178 @@ impl System {
         }
     }
 
-    /// Static equilibrium at time `t` under the mesh load with every mesh at its mean stiffness
-    /// and its TE at the start on the flank the load presses (speed-driven models); zero when
-    /// singular.
+    /// Static operating point at time `t`: the elastic equilibrium under the mesh load, the
+    /// drive and load torques and every mesh's TE at the start (meshes at their mean stiffness,
+    /// nonlinear bearings at their force law, so clearances close under load). A freely turning
+    /// torque-driven train accelerates rigidly when the torques do not balance: the inertia of
+    /// that acceleration is part of the balance and the rigid rotation is not deformation
+    /// (`r^T M q = 0`). Zero when the equilibrium does not exist (singular).
     pub fn static_state(&self, t: f64, y: &mut [f64]) {
         let n = self.layout.n;
         y.fill(0.0);
-        if self.torque.is_some() || self.meshes.is_empty() {
+        if self.meshes.is_empty() {
             return;
         }
-        let mut k = nalgebra::DMatrix::from_row_slice(n, n, &self.k_s);
+        let mut back = vec![false; self.meshes.len()];
+        let mut q = match self.static_solve(t, y, &back) {
+            Some(q) => q,
+            None => return,
+        };
+        // A mesh that the load presses on its back flank: take that flank's TE offset.
+        let mut y_try = y.to_vec();
+        y_try[..n].copy_from_slice(q.as_slice());
+        let mut redo = false;
+        for (j, m) in self.meshes.iter().enumerate() {
+            let s = self.mesh_state_in(j, t, &y_try, 1, false);
+            if m.backlash > 0.0 && s.k * s.g < 0.0 {
+                back[j] = true;
+                redo = true;
+            }
+        }
+        if redo {
+            if let Some(q2) = self.static_solve(t, y, &back) {
+                q = q2;
+            }
+        }
+        if q.iter().all(|v| v.is_finite()) {
+            y[..n].copy_from_slice(q.as_slice());
+        }
+    }
+
+    /// Newton iterations on the static balance; `back[j]`: mesh `j` on its back flank.
+    fn static_solve(&self, t: f64, y0: &[f64], back: &[bool]) -> Option<nalgebra::DVector<f64>> {
+        let n = self.layout.n;
+        let mut k_lin = nalgebra::DMatrix::from_row_slice(n, n, &self.k_s);
         let mut rhs = nalgebra::DVector::zeros(n);
         let f0 = self.inputs.mesh_load.value(t);
         for (j, m) in self.meshes.iter().enumerate() {
-            // The TE at the start: periodic part at phase 0, tooth-indexed errors at the start
-            // angles, streamed input.
-            let e0 = self.mesh_e(j, t, y).1.e;
-            let back = j == 0 && f0 < 0.0;
-            let offset = e0 - if back { m.backlash } else { 0.0 };
+            // The TE at the start: periodic part at the start phase, tooth-indexed errors at
+            // the start angles, streamed input.
+            let e0 = self.mesh_e(j, t, y0).1.e;
+            let offset = e0 - if back[j] { m.backlash } else { 0.0 };
             let load = if j == 0 { f0 } else { 0.0 };
             for &(a, ga) in &m.g {
                 rhs[a] += ga * (load + m.k_mean * offset);
                 for &(b, gb) in &m.g {
-                    k[(a, b)] += m.k_mean * ga * gb;
+                    k_lin[(a, b)] += m.k_mean * ga * gb;
                 }
             }
         }
-        if let Some(q) = k.lu().solve(&rhs) {
-            if q.iter().all(|v| v.is_finite()) {
-                y[..n].copy_from_slice(q.as_slice());
+        if let Some((input, output)) = self.torque {
+            rhs[input] += self.inputs.drive_torque.value(t);
+            rhs[output] -= self.inputs.load_torque.value(t);
+        }
+        if let Some(output) = self.speed_load {
+            rhs[output] -= self.inputs.load_torque.value(t);
+        }
+        let rigid = self
+            .torque
+            .map(|_| nalgebra::DVector::from_fn(n, |i, _| self.m_diag[i] * self.ratio[i]));
+        let mut q = nalgebra::DVector::zeros(n);
+        let mut y = y0.to_vec();
+        for _ in 0..50 {
+            // Residual and tangent of the nonlinear bearings at q.
+            y[..n].copy_from_slice(q.as_slice());
+            let mut k = k_lin.clone();
+            let mut res = &rhs - &k_lin * &q;
+            for (j, b) in self.bearings.iter().enumerate() {
+                if b.linear {
+                    continue;
+                }
+                let (d, _) = self.bearing_d(j, &y);
+                let pen = (d.abs() - b.clearance).max(0.0);
+                let force = d.signum() * b.k * pen.powf(b.exponent);
+                // Tangent, kept from vanishing so an open bearing does not make K singular
+                // while another element carries the load.
+                let kt = (b.exponent * b.k * pen.powf(b.exponent - 1.0)).max(1e-9 * b.k);
+                for (i, s) in [(b.a, 1.0), (b.b, -1.0)] {
+                    if let Some(i) = i {
+                        res[i] -= s * force;
+                        for (jj, s2) in [(b.a, 1.0), (b.b, -1.0)] {
+                            if let Some(jj) = jj {
+                                k[(i, jj)] += s * s2 * kt;
+                            }
+                        }
+                    }
+                }
+            }
+            let dq = match &rigid {
+                Some(mr) => augmented_solve(&k, mr, &res, &q)?,
+                None => k.lu().solve(&res)?,
+            };
+            q += &dq;
+            if dq.amax() <= 1e-13 * q.amax().max(1e-300) || self.bearings.iter().all(|b| b.linear) {
+                break;
             }
         }
+        Some(q)
+    }
+}
+
+/// Solve `[K, Mr; (Mr)^T, 0] [dq; a] = [res; -(Mr)^T q]`: the Newton step of the elastic
+/// balance with the rigid acceleration `a` as multiplier and no rigid offset in `q`.
+fn augmented_solve(
+    k: &nalgebra::DMatrix<f64>,
+    mr: &nalgebra::DVector<f64>,
+    res: &nalgebra::DVector<f64>,
+    q: &nalgebra::DVector<f64>,
+) -> Option<nalgebra::DVector<f64>> {
+    let n = k.nrows();
+    let scale = k.amax().max(1e-300) / mr.amax().max(1e-300);
+    let mut a = nalgebra::DMatrix::zeros(n + 1, n + 1);
+    a.view_mut((0, 0), (n, n)).copy_from(k);
+    for i in 0..n {
+        a[(i, n)] = mr[i] * scale;
+        a[(n, i)] = mr[i] * scale;
+    }
+    let mut b = nalgebra::DVector::zeros(n + 1);
+    b.rows_mut(0, n).copy_from(res);
+    b[n] = -mr.dot(q) * scale;
+    let x = a.lu().solve(&b)?;
+    Some(x.rows(0, n).into_owned())
+}
+
+/// A rotational coordinate with `<name>_speed` and `<name>_angle` outputs: absolute speed
+/// and angle, `ratio * (input rotation) + coordinate` (the coordinate alone under torque drive,
+/// where angles are absolute; the ratio alone for the held input).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Shaft {
+    pub name: String,
+    pub index: Option<usize>,
+    pub ratio: f64,
+}
+
+/// The shafts of a structure: every rotational coordinate that turns with the input (the held
+/// input first), every rotational coordinate under torque drive.
+pub fn shafts(s: &crate::model::Structure, drive: Drive) -> Vec<Shaft> {
+    let mut out: Vec<Shaft> = s
+        .held
+        .iter()
+        .map(|name| Shaft {
+            name: name.clone(),
+            index: None,
+            ratio: 1.0,
+        })
+        .collect();
+    let torque = drive == Drive::Torque;
+    for (i, (name, kind)) in s.names.iter().zip(&s.kinds).enumerate() {
+        if *kind == CoordinateKind::Rotational && (torque || s.ratio[i] != 0.0) {
+            out.push(Shaft {
+                name: name.clone(),
+                index: Some(i),
+                ratio: if torque { 0.0 } else { s.ratio[i] },
+            });
+        }
+    }
+    out
+}
+
+/// Speed ratio of a mesh's pinion: 1 for the held input and for line-of-action models.
+fn pinion_ratio(s: &crate::model::Structure, row: &crate::model::structure::MeshRow) -> f64 {
+    if row.pinion_held || s.kinds[row.pinion] == CoordinateKind::Translational {
+        1.0
+    } else {
+        s.ratio[row.pinion]
     }
 }
 
@@ -825,21 +1027,27 @@ fn remove_link(k: &mut nalgebra::DMatrix<f64>, a: Option<usize>, b: Option<usize
 /// Error weights. Rotations count as line-of-action displacements through their base radius;
 /// in torque-driven models the angles of gears grow without bound, so their position error is
 /// controlled absolutely only.
-fn tolerances(model: &Model, layout: &Layout, rtol: f64, atol: f64) -> (Vec<f64>, Vec<f64>) {
+fn tolerances(
+    model: &Model,
+    s: &crate::model::Structure,
+    layout: &Layout,
+    rtol: f64,
+    atol: f64,
+) -> (Vec<f64>, Vec<f64>) {
     let spec = model.spec();
     let n = layout.n;
     let mut a = vec![atol; layout.len];
     let mut r = vec![rtol; layout.len];
     let torque = spec.operating.drive == Drive::Torque;
-    for (i, c) in spec.coordinates.iter().enumerate() {
-        if c.kind != CoordinateKind::Rotational {
+    for (i, (name, kind)) in s.names.iter().zip(&s.kinds).enumerate() {
+        if *kind != CoordinateKind::Rotational {
             continue;
         }
         let radius = spec
             .meshes
             .iter()
             .flat_map(|m| [&m.pinion, &m.gear])
-            .find(|s| s.coordinate == c.name)
+            .find(|side| &side.coordinate == name)
             .and_then(|s| s.base_radius);
         let radius = radius.unwrap_or(1.0);
         a[i] = atol / radius;
