@@ -17,15 +17,30 @@ pub struct Modes {
 }
 
 impl Modes {
+    /// The rigid rotation of a freely turning train is a mode of zero frequency; its damping
+    /// ratio is 0 when no damper acts on it (Rayleigh damping does not) and infinite when a
+    /// drag damper does (an overdamped pole at zero frequency).
     pub fn compute(s: &Structure) -> Modes {
         let (lambda, shapes) = generalized_symmetric_eigen(&s.k_total(), &s.m)
             .expect("validated models have a positive-definite mass matrix");
-        let omega: Vec<f64> = lambda.iter().map(|l| l.max(0.0).sqrt()).collect();
+        let scale = lambda.iter().fold(0.0f64, |a, l| a.max(l.abs()));
+        let omega: Vec<f64> = lambda
+            .iter()
+            .map(|&l| if l <= 1e-10 * scale { 0.0 } else { l.sqrt() })
+            .collect();
         let c = s.c_total();
+        let c_scale = (0..s.dof()).fold(0.0f64, |a, i| a.max(c[(i, i)] / s.m[(i, i)]));
         let damping_ratio = (0..omega.len())
             .map(|i| {
                 let phi = shapes.column(i);
-                (phi.transpose() * &c * phi)[(0, 0)] / (2.0 * omega[i])
+                let modal = (phi.transpose() * &c * phi)[(0, 0)];
+                if omega[i] > 0.0 {
+                    modal / (2.0 * omega[i])
+                } else if modal.abs() <= 1e-9 * c_scale {
+                    0.0
+                } else {
+                    f64::INFINITY
+                }
             })
             .collect();
         Modes {

@@ -245,6 +245,13 @@ pub struct Bearing {
     pub force_output: Option<String>,
 }
 
+impl Bearing {
+    /// Linear without clearance: an ordinary spring.
+    pub fn is_linear(&self) -> bool {
+        self.clearance == 0.0 && self.exponent == 1.0
+    }
+}
+
 fn one_f64() -> f64 {
     1.0
 }

@@ -5,6 +5,7 @@ pub mod error;
 pub mod format;
 pub mod kinematics;
 pub mod params;
+pub mod statics;
 pub mod structure;
 pub mod validate;
 
@@ -95,8 +96,10 @@ impl Model {
         &self.spec
     }
 
+    /// The linear model at the static operating point (what modes, sweeps and campaigns
+    /// analyse); [`Structure::assemble`] is the file's structure with bearings as written.
     pub fn structure(&self) -> Structure {
-        Structure::assemble(&self.spec)
+        Structure::linearized(&self.spec)
     }
 
     /// A copy with one named parameter changed, checked again.

@@ -150,6 +150,89 @@ impl Structure {
         self.output = self.output.filter(|&o| o != i).map(shift);
     }
 
+    /// The linear model at the static operating point of the file's operating values: every
+    /// nonlinear bearing (clearance, `F = k d^n`) at its tangent stiffness there, so an open
+    /// clearance carries nothing and a loaded Hertzian contact is as stiff as its load makes
+    /// it (what the transient sees for small vibration about that point).
+    pub fn linearized(model: &ModelFile) -> Structure {
+        let mut s = Self::assemble(model);
+        let contacts = s.contacts(model);
+        if contacts.is_empty() {
+            return s;
+        }
+        let Some(q) = s.operating_point(model) else {
+            return s;
+        };
+        for (c, b) in contacts
+            .iter()
+            .zip(model.bearings.iter().filter(|b| !b.is_linear()))
+        {
+            let (_, tangent) = c.law(c.deflection(q.as_slice()));
+            c.add_tangent(&mut s.k_s, tangent - b.stiffness);
+        }
+        s
+    }
+
+    /// The nonlinear bearings as contacts on the coordinates of the equations.
+    pub fn contacts(&self, model: &ModelFile) -> Vec<super::statics::Contact> {
+        model
+            .bearings
+            .iter()
+            .filter(|b| !b.is_linear())
+            .map(|b| super::statics::Contact {
+                a: self.index_of(&b.from),
+                b: self.index_of(&b.to),
+                k: b.stiffness,
+                clearance: b.clearance,
+                exponent: b.exponent,
+            })
+            .collect()
+    }
+
+    /// The external static load: the mesh load pair of the first mesh, each mesh's mean TE
+    /// (as `k_mean e` along its row), the drive torque on the input and the load torque on
+    /// the output.
+    pub fn static_load(&self, model: &ModelFile) -> DVector<f64> {
+        let op = &model.operating;
+        let mut f = DVector::zeros(self.dof());
+        for (j, (row, mesh)) in self.meshes.iter().zip(&model.meshes).enumerate() {
+            let load = if j == 0 { op.mesh_load } else { 0.0 };
+            f += &row.g * (load + row.k_mean * mesh.transmission_error.mean);
+        }
+        if op.drive == Drive::Torque {
+            if let Some(i) = self.input {
+                f[i] += op.drive_torque;
+            }
+        }
+        if op.drive == Drive::Torque || self.held.is_some() {
+            if let Some(o) = self.output {
+                f[o] -= op.load_torque;
+            }
+        }
+        f
+    }
+
+    /// `M r` of a freely turning torque-driven train (the rigid rotation's momentum row).
+    pub fn rigid_momentum(&self, model: &ModelFile) -> Option<DVector<f64>> {
+        (model.operating.drive == Drive::Torque && self.free_rotation)
+            .then(|| &self.m * DVector::from_vec(self.ratio.clone()))
+    }
+
+    /// Static deformation under [`Self::static_load`] (meshes at their mean stiffness,
+    /// nonlinear bearings at their force law). `None` when it does not exist.
+    pub fn operating_point(&self, model: &ModelFile) -> Option<DVector<f64>> {
+        let mut k = self.k_total();
+        let contacts = self.contacts(model);
+        for (c, b) in contacts
+            .iter()
+            .zip(model.bearings.iter().filter(|b| !b.is_linear()))
+        {
+            c.add_tangent(&mut k, -b.stiffness);
+        }
+        let rigid = self.rigid_momentum(model);
+        super::statics::equilibrium(&k, &self.static_load(model), rigid.as_ref(), &contacts)
+    }
+
     pub fn dof(&self) -> usize {
         self.names.len()
     }

@@ -452,19 +452,18 @@ fn check_block(c: &mut Checker, p: &str, block: &[Vec<f64>], n: usize) {
         return;
     }
     let scale = block.iter().flatten().fold(0.0f64, |a, v| a.max(v.abs()));
-    for i in 0..n {
-        for j in 0..i {
-            if (block[i][j] - block[j][i]).abs() > 1e-9 * scale {
-                c.fail(
-                    format!("{p}[{i}][{j}]"),
-                    format!(
-                        "the matrix must be symmetric: [{i}][{j}] = {} but [{j}][{i}] = {}",
-                        block[i][j], block[j][i]
-                    ),
-                );
-                return;
-            }
-        }
+    let asymmetric = (0..n)
+        .flat_map(|i| (0..i).map(move |j| (i, j)))
+        .find(|&(i, j)| (block[i][j] - block[j][i]).abs() > 1e-9 * scale);
+    if let Some((i, j)) = asymmetric {
+        c.fail(
+            format!("{p}[{i}][{j}]"),
+            format!(
+                "the matrix must be symmetric: [{i}][{j}] = {} but [{j}][{i}] = {}",
+                block[i][j], block[j][i]
+            ),
+        );
+        return;
     }
     let m = nalgebra::DMatrix::from_fn(n, n, |i, j| block[i][j]);
     let min = m

@@ -9,6 +9,7 @@
 
 use crate::excitation::{Excitation, MeshArg};
 use crate::model::format::{CoordinateKind, Drive, StiffnessSource};
+use crate::model::statics::Contact;
 use crate::model::Model;
 use crate::signal::Signal;
 use nalgebra::DMatrix;
@@ -170,7 +171,7 @@ pub struct System {
 impl System {
     pub fn new(model: &Model, rtol: f64, atol: f64) -> System {
         let spec = model.spec();
-        let s = model.structure();
+        let s = crate::model::Structure::assemble(model.spec());
         let n = s.dof();
         let speed_driven = spec.operating.drive == Drive::Speed;
         let theta = speed_driven.then_some(2 * n);
@@ -840,10 +841,10 @@ impl System {
         }
     }
 
-    /// Newton iterations on the static balance; `back[j]`: mesh `j` on its back flank.
+    /// The static balance with the start's excitation; `back[j]`: mesh `j` on its back flank.
     fn static_solve(&self, t: f64, y0: &[f64], back: &[bool]) -> Option<nalgebra::DVector<f64>> {
         let n = self.layout.n;
-        let mut k_lin = nalgebra::DMatrix::from_row_slice(n, n, &self.k_s);
+        let mut k = nalgebra::DMatrix::from_row_slice(n, n, &self.k_s);
         let mut rhs = nalgebra::DVector::zeros(n);
         let f0 = self.inputs.mesh_load.value(t);
         for (j, m) in self.meshes.iter().enumerate() {
@@ -855,7 +856,7 @@ impl System {
             for &(a, ga) in &m.g {
                 rhs[a] += ga * (load + m.k_mean * offset);
                 for &(b, gb) in &m.g {
-                    k_lin[(a, b)] += m.k_mean * ga * gb;
+                    k[(a, b)] += m.k_mean * ga * gb;
                 }
             }
         }
@@ -869,68 +870,20 @@ impl System {
         let rigid = self
             .torque
             .map(|_| nalgebra::DVector::from_fn(n, |i, _| self.m_diag[i] * self.ratio[i]));
-        let mut q = nalgebra::DVector::zeros(n);
-        let mut y = y0.to_vec();
-        for _ in 0..50 {
-            // Residual and tangent of the nonlinear bearings at q.
-            y[..n].copy_from_slice(q.as_slice());
-            let mut k = k_lin.clone();
-            let mut res = &rhs - &k_lin * &q;
-            for (j, b) in self.bearings.iter().enumerate() {
-                if b.linear {
-                    continue;
-                }
-                let (d, _) = self.bearing_d(j, &y);
-                let pen = (d.abs() - b.clearance).max(0.0);
-                let force = d.signum() * b.k * pen.powf(b.exponent);
-                // Tangent, kept from vanishing so an open bearing does not make K singular
-                // while another element carries the load.
-                let kt = (b.exponent * b.k * pen.powf(b.exponent - 1.0)).max(1e-9 * b.k);
-                for (i, s) in [(b.a, 1.0), (b.b, -1.0)] {
-                    if let Some(i) = i {
-                        res[i] -= s * force;
-                        for (jj, s2) in [(b.a, 1.0), (b.b, -1.0)] {
-                            if let Some(jj) = jj {
-                                k[(i, jj)] += s * s2 * kt;
-                            }
-                        }
-                    }
-                }
-            }
-            let dq = match &rigid {
-                Some(mr) => augmented_solve(&k, mr, &res, &q)?,
-                None => k.lu().solve(&res)?,
-            };
-            q += &dq;
-            if dq.amax() <= 1e-13 * q.amax().max(1e-300) || self.bearings.iter().all(|b| b.linear) {
-                break;
-            }
-        }
-        Some(q)
+        let contacts: Vec<Contact> = self
+            .bearings
+            .iter()
+            .filter(|b| !b.linear)
+            .map(|b| Contact {
+                a: b.a,
+                b: b.b,
+                k: b.k,
+                clearance: b.clearance,
+                exponent: b.exponent,
+            })
+            .collect();
+        crate::model::statics::equilibrium(&k, &rhs, rigid.as_ref(), &contacts)
     }
-}
-
-/// Solve `[K, Mr; (Mr)^T, 0] [dq; a] = [res; -(Mr)^T q]`: the Newton step of the elastic
-/// balance with the rigid acceleration `a` as multiplier and no rigid offset in `q`.
-fn augmented_solve(
-    k: &nalgebra::DMatrix<f64>,
-    mr: &nalgebra::DVector<f64>,
-    res: &nalgebra::DVector<f64>,
-    q: &nalgebra::DVector<f64>,
-) -> Option<nalgebra::DVector<f64>> {
-    let n = k.nrows();
-    let scale = k.amax().max(1e-300) / mr.amax().max(1e-300);
-    let mut a = nalgebra::DMatrix::zeros(n + 1, n + 1);
-    a.view_mut((0, 0), (n, n)).copy_from(k);
-    for i in 0..n {
-        a[(i, n)] = mr[i] * scale;
-        a[(n, i)] = mr[i] * scale;
-    }
-    let mut b = nalgebra::DVector::zeros(n + 1);
-    b.rows_mut(0, n).copy_from(res);
-    b[n] = -mr.dot(q) * scale;
-    let x = a.lu().solve(&b)?;
-    Some(x.rows(0, n).into_owned())
 }
 
 /// A rotational coordinate with `<name>_speed` and `<name>_angle` outputs: absolute speed
