@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="GearboxNVH" guid="{28401010-b17a-aeb2-49b2-0e5e9b486d4e}" description="Seed paper benchmark (section 9, table 10): pinion, gear, housing seat and radiating panel on the line of action." author="GearboxNVH" version="0.1.0" license="MIT OR Apache-2.0" generationTool="GearboxNVH 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="GearboxNVH" guid="{a9492447-7630-f475-e9c3-88a8362fe52b}" description="Seed paper benchmark (section 9, table 10): pinion, gear, housing seat and radiating panel on the line of action." author="GearboxNVH" version="0.1.0" license="MIT OR Apache-2.0" generationTool="GearboxNVH 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="GearboxNVH" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rpm">
@@ -303,10 +303,13 @@
     <ScalarVariable name="sol_energy_residual" valueReference="59" description="energy balance residual (docs/model.md section 2)" causality="output" variability="continuous" initial="calculated">
       <Real declaredType="Energy" unit="J"/>
     </ScalarVariable>
-    <ScalarVariable name="gr_excitation_source" valueReference="60" description="source of the mesh excitation: -1 automatic (the descriptor table when one is present, else Fourier), 0 the Fourier series of the model file, 1 the descriptor table, 2 streamed through the inputs te_ext and km_ext" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="sol_static_residual" valueReference="60" description="largest unbalanced force of the static operating point the run started from, relative to the largest applied load" causality="output" variability="continuous" initial="calculated">
+      <Real declaredType="Ratio" unit="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="gr_excitation_source" valueReference="61" description="source of the mesh excitation: -1 automatic (the descriptor table when one is present, else Fourier), 0 the Fourier series of the model file, 1 the descriptor table, 2 streamed through the inputs te_ext and km_ext" causality="parameter" variability="fixed" initial="exact">
       <Integer declaredType="ExcitationSource" start="-1"/>
     </ScalarVariable>
-    <ScalarVariable name="gr_excitation_file" valueReference="61" description="excitation descriptor (JSON or CSV) read at initialization; a relative path is resolved against the FMU&apos;s resources directory; empty: the descriptor packaged in resources/ (if any)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="gr_excitation_file" valueReference="62" description="excitation descriptor (JSON or CSV) read at initialization; a relative path is resolved against the FMU&apos;s resources directory; empty: the descriptor packaged in resources/ (if any)" causality="parameter" variability="fixed" initial="exact">
       <String start=""/>
     </ScalarVariable>
   </ModelVariables>
@@ -339,6 +342,7 @@
       <Unknown index="57"/>
       <Unknown index="58"/>
       <Unknown index="59"/>
+      <Unknown index="60"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="33"/>
@@ -368,6 +372,7 @@
       <Unknown index="57"/>
       <Unknown index="58"/>
       <Unknown index="59"/>
+      <Unknown index="60"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -292,3 +292,60 @@ fn a_two_stage_train_turns_every_shaft_and_mesh_at_its_ratio() {
         w_in * ratio
     );
 }
+
+#[test]
+fn a_split_path_shares_the_load_by_its_stiffness() {
+    // A pinion drives two gears that reach one output shaft through torsional springs k_a, k_b.
+    // Each path is the mesh (k_m r_g^2 at the gear) in series with its spring, and the output
+    // torque splits in proportion to the path stiffnesses: share_i = 2 K_i / (K_a + K_b).
+    let (ka, kb, km, t) = (2.0e4, 6.0e4, 3.0e8, 40.0);
+    let json = format!(
+        r#"{{
+      "name": "Split",
+      "coordinates": [
+        {{ "name": "sh_in", "kind": "rotational", "inertia": 1.0e-4 }},
+        {{ "name": "sh_a", "kind": "rotational", "inertia": 1.0e-3 }},
+        {{ "name": "sh_b", "kind": "rotational", "inertia": 1.0e-3 }},
+        {{ "name": "sh_out", "kind": "rotational", "inertia": 1.0e-2 }}
+      ],
+      "springs": [
+        {{ "name": "sh_ka", "from": "sh_a", "to": "sh_out", "stiffness": {ka} }},
+        {{ "name": "sh_kb", "from": "sh_b", "to": "sh_out", "stiffness": {kb} }}
+      ],
+      "meshes": [
+        {{ "name": "gr_a", "group": "pg_split", "k_mean": {km},
+          "pinion": {{ "coordinate": "sh_in", "teeth": 20, "base_radius": {rp} }},
+          "gear": {{ "coordinate": "sh_a", "teeth": 40, "base_radius": {rg} }} }},
+        {{ "name": "gr_b", "group": "pg_split", "k_mean": {km},
+          "pinion": {{ "coordinate": "sh_in", "teeth": 20, "base_radius": {rp} }},
+          "gear": {{ "coordinate": "sh_b", "teeth": 40, "base_radius": {rg} }} }}
+      ],
+      "operating": {{ "drive": "speed", "speed_rpm": 1500.0, "load_torque": {t}, "output": "sh_out" }}
+    }}"#,
+        rp = rb(20),
+        rg = rb(40)
+    );
+    let model = Model::from_json(&json, "split").unwrap_or_else(|e| panic!("{e}"));
+    let sim = Simulator::new(&model, &SolverOptions::default()).unwrap();
+    let path = |k: f64| 1.0 / (1.0 / (km * rb(40).powi(2)) + 1.0 / k);
+    let (pa, pb) = (path(ka), path(kb));
+    for (name, p) in [
+        ("pg_split_load_share[1]", pa),
+        ("pg_split_load_share[2]", pb),
+    ] {
+        let share = sim.outputs()[output_index(&model, name)];
+        let expected = 2.0 * p / (pa + pb);
+        assert!(
+            (share - expected).abs() < 1e-9,
+            "{name}: {share} vs {expected}"
+        );
+    }
+    let fa = sim.outputs()[output_index(&model, "gr_a_mesh_force")];
+    let expected = t * pa / (pa + pb) / rb(40);
+    assert!(
+        (fa - expected).abs() < 1e-9 * expected,
+        "{fa} vs {expected}"
+    );
+    let residual = sim.outputs()[output_index(&model, "sol_static_residual")];
+    assert!(residual < 1e-12, "static residual {residual}");
+}

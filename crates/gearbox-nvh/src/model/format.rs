@@ -197,6 +197,9 @@ pub struct Mesh {
     /// Constant added to the mesh phase, rad of mesh phase (planet phasing).
     #[serde(default)]
     pub phase_offset: f64,
+    /// Load-sharing group (the sun-planet meshes of a planetary stage): the outputs
+    /// `<group>_load_share[i]` give each member's force over the group's mean force.
+    pub group: Option<String>,
 }
 
 /// A linear element over `coordinates`: the force on them is `-K q_e - C q_e'`. `ground` in

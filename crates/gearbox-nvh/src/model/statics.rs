@@ -87,6 +87,37 @@ pub fn equilibrium(
     q.iter().all(|v| v.is_finite()).then_some(q)
 }
 
+/// Largest unbalanced force of `q` relative to the largest applied load: `|rhs - K q - f_c(q)
+/// - M r a|_max / |rhs|_max`, with the rigid acceleration `a` that balances best (the seed's
+/// table 8 asks for at most 1e-3).
+pub fn residual(
+    k_lin: &DMatrix<f64>,
+    rhs: &DVector<f64>,
+    rigid: Option<&DVector<f64>>,
+    contacts: &[Contact],
+    q: &DVector<f64>,
+) -> f64 {
+    let mut res = rhs - k_lin * q;
+    for c in contacts {
+        let (force, _) = c.law(c.deflection(q.as_slice()));
+        for (i, s) in c.ends() {
+            if let Some(i) = i {
+                res[i] -= s * force;
+            }
+        }
+    }
+    if let Some(mr) = rigid {
+        let a = mr.dot(&res) / mr.dot(mr).max(1e-300);
+        res -= mr * a;
+    }
+    let load = rhs.amax();
+    if load == 0.0 {
+        res.amax()
+    } else {
+        res.amax() / load
+    }
+}
+
 /// Solve `[K, Mr; (Mr)^T, 0] [dq; a] = [res; -(Mr)^T q]`: the Newton step with the rigid
 /// acceleration `a` as multiplier.
 fn augmented_solve(

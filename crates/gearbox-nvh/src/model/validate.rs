@@ -327,6 +327,9 @@ fn check_mesh(c: &mut Checker, p: &str, m: &Mesh, coords: &HashMap<String, Coord
         }
     }
     c.finite(&format!("{p}.phase_offset"), m.phase_offset);
+    if let Some(g) = &m.group {
+        c.element_name(&format!("{p}.group"), g, &PREFIXES);
+    }
     c.non_negative(&format!("{p}.excitation.force_amp"), m.excitation.force_amp);
     c.finite(&format!("{p}.excitation.phase"), m.excitation.phase);
     if m.excitation.order == 0 {

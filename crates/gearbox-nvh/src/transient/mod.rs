@@ -196,6 +196,8 @@ pub struct Simulator {
     /// theta_p when the speed input was last set: theta_p is pinned to the exact integral of
     /// the speed polynomial after every step, so rounding does not accumulate in the phase.
     theta_anchor: f64,
+    /// Relative force residual of the static operating point the run started from.
+    static_residual: f64,
 }
 
 /// The exponential method of one simulator: the propagators and the buffers of its steps.
@@ -404,6 +406,11 @@ impl Simulator {
             "J",
             "energy balance residual (docs/model.md section 2)",
         ));
+        v.push(real(
+            "sol_static_residual",
+            "1",
+            "largest unbalanced force of the static operating point the run started from, relative to the largest applied load",
+        ));
         for shaft in system::shafts(&structure, spec.operating.drive) {
             v.push(real(
                 &format!("{}_speed", shaft.name),
@@ -415,6 +422,18 @@ impl Simulator {
                 "rad",
                 &format!("angle of {} (rigid rotation and vibration)", shaft.name),
             ));
+        }
+        for (group, members) in system::load_groups(spec) {
+            for (i, j) in members.iter().enumerate() {
+                v.push(real(
+                    &format!("{group}_load_share[{}]", i + 1),
+                    "1",
+                    &format!(
+                        "force of mesh {} over the mean force of group {group}",
+                        spec.meshes[*j].name
+                    ),
+                ));
+            }
         }
         v
     }
@@ -470,6 +489,7 @@ impl Simulator {
             last_event: None,
             stalled: 0,
             theta_anchor: 0.0,
+            static_residual: 0.0,
             sys,
         };
         if let Some(e) = s.expo.as_mut() {
@@ -485,6 +505,7 @@ impl Simulator {
     /// set in initialization mode ask for. The work integrals and levels restart.
     pub fn start_from_static_state(&mut self) {
         self.sys.static_state(self.t, &mut self.y);
+        self.static_residual = self.sys.static_residual(self.t, &self.y);
         if self.sys.torque.is_some() {
             // Rigid rotation of the whole train at the initial speed: every coordinate turns
             // with its speed ratio, no mesh or shaft deforms.
@@ -1154,10 +1175,23 @@ impl Simulator {
             Some(it) => (y[it], self.sys.omega(t)),
             None => (0.0, 0.0),
         };
+        push(self.static_residual);
         for shaft in &self.sys.shafts {
             let (q, v) = shaft.index.map_or((0.0, 0.0), |i| (y[i], y[n + i]));
             push((shaft.ratio * omega + v) * (30.0 / std::f64::consts::PI));
             push(shaft.ratio * theta + q);
+        }
+        for (_, members) in &self.sys.groups {
+            let force = |j: usize| self.sys.mesh_state(j, t, y).fm;
+            let mean = members.iter().map(|&j| force(j)).sum::<f64>() / members.len() as f64;
+            for &j in members {
+                // Equal sharing of nothing when the group carries no load.
+                push(if mean.abs() > 0.0 {
+                    force(j) / mean
+                } else {
+                    1.0
+                });
+            }
         }
     }
 
@@ -1271,6 +1305,7 @@ impl Simulator {
         self.last_event.visit(v)?;
         self.stalled.visit(v)?;
         self.theta_anchor.visit(v)?;
+        self.static_residual.visit(v)?;
         let mut h = self
             .expo
             .as_ref()

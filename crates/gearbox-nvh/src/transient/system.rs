@@ -154,6 +154,8 @@ pub struct System {
     pub ratio: Vec<f64>,
     /// The rotational coordinates with speed and angle outputs.
     pub shafts: Vec<Shaft>,
+    /// Load-sharing groups: name and member meshes.
+    pub groups: Vec<(String, Vec<usize>)>,
     pub inputs: Inputs,
     /// Contact mode per mesh, then per bearing: 1, 0, -1.
     pub mode: Vec<i8>,
@@ -309,6 +311,7 @@ impl System {
             speed_load,
             ratio: s.ratio.clone(),
             shafts: shafts(&s, spec.operating.drive),
+            groups: load_groups(spec),
             roots,
             atol: atol_v,
             rtol: rtol_v,
@@ -843,6 +846,24 @@ impl System {
 
     /// The static balance with the start's excitation; `back[j]`: mesh `j` on its back flank.
     fn static_solve(&self, t: f64, y0: &[f64], back: &[bool]) -> Option<nalgebra::DVector<f64>> {
+        let p = self.static_problem(t, y0, back);
+        crate::model::statics::equilibrium(&p.k, &p.rhs, p.rigid.as_ref(), &p.contacts)
+    }
+
+    /// Relative force residual of the static balance at `y` (on the flanks `y` is in).
+    pub fn static_residual(&self, t: f64, y: &[f64]) -> f64 {
+        let back: Vec<bool> = (0..self.meshes.len())
+            .map(|j| self.meshes[j].backlash > 0.0 && self.classify(j, t, y) == -1)
+            .collect();
+        // The excitation at the undeformed start, as the solve took it.
+        let mut y0 = y.to_vec();
+        y0[..2 * self.layout.n].fill(0.0);
+        let p = self.static_problem(t, &y0, &back);
+        let q = nalgebra::DVector::from_column_slice(&y[..self.layout.n]);
+        crate::model::statics::residual(&p.k, &p.rhs, p.rigid.as_ref(), &p.contacts, &q)
+    }
+
+    fn static_problem(&self, t: f64, y0: &[f64], back: &[bool]) -> StaticProblem {
         let n = self.layout.n;
         let mut k = nalgebra::DMatrix::from_row_slice(n, n, &self.k_s);
         let mut rhs = nalgebra::DVector::zeros(n);
@@ -882,8 +903,21 @@ impl System {
                 exponent: b.exponent,
             })
             .collect();
-        crate::model::statics::equilibrium(&k, &rhs, rigid.as_ref(), &contacts)
+        StaticProblem {
+            k,
+            rhs,
+            rigid,
+            contacts,
+        }
     }
+}
+
+/// The static balance `K q + f_c(q) (+ M r a) = rhs` of a system at one instant.
+struct StaticProblem {
+    k: nalgebra::DMatrix<f64>,
+    rhs: nalgebra::DVector<f64>,
+    rigid: Option<nalgebra::DVector<f64>>,
+    contacts: Vec<Contact>,
 }
 
 /// A rotational coordinate with `<name>_speed` and `<name>_angle` outputs: absolute speed
@@ -916,6 +950,20 @@ pub fn shafts(s: &crate::model::Structure, drive: Drive) -> Vec<Shaft> {
                 index: Some(i),
                 ratio: if torque { 0.0 } else { s.ratio[i] },
             });
+        }
+    }
+    out
+}
+
+/// The meshes' load-sharing groups in order of first appearance.
+pub fn load_groups(spec: &crate::model::format::ModelFile) -> Vec<(String, Vec<usize>)> {
+    let mut out: Vec<(String, Vec<usize>)> = Vec::new();
+    for (j, m) in spec.meshes.iter().enumerate() {
+        if let Some(g) = &m.group {
+            match out.iter_mut().find(|(name, _)| name == g) {
+                Some((_, members)) => members.push(j),
+                None => out.push((g.clone(), vec![j])),
+            }
         }
     }
     out

@@ -1,0 +1,154 @@
+//! Every shipped model (`models/*.json`) packages into an FMU that three independent tools
+//! accept and run: the Rust `fmi` crate (its own modelDescription schema, the library loaded and
+//! stepped), fmpy's validation and fmutool's check, and fmpy's simulation with the drive input
+//! ramped (op_speed under a speed drive, op_drive_torque under a torque drive).
+//!
+//! The Python part runs when the virtual environment of ci/setup-python.sh is at `.venv/`
+//! (required when `CI=true`).
+
+use test_support::fmi as fmi_common;
+
+use fmi::fmi2::import::Fmi2Import;
+use fmi::fmi2::instance::{CoSimulation, Common};
+use fmi::traits::FmiImport;
+use gearbox_nvh::model::format::Drive;
+use gearbox_nvh::model::Model;
+use gearbox_nvh_cli::package::{write_fmu, FmuContents};
+use gearbox_nvh_fmu::variables::{Binding, VarType};
+use gearbox_nvh_fmu::VariableTable;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn root() -> PathBuf {
+    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
+}
+
+fn shipped() -> Vec<PathBuf> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(root().join("models"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "json"))
+        .collect();
+    files.sort();
+    assert!(files.len() >= 2, "models/ holds the shipped models");
+    files
+}
+
+fn package(path: &Path) -> (Model, PathBuf) {
+    let model = Model::load(path).unwrap_or_else(|e| panic!("{e}"));
+    let json = std::fs::read_to_string(path).unwrap();
+    let dir = root().join("target/test-fmu/shipped");
+    std::fs::create_dir_all(&dir).unwrap();
+    let fmu = dir.join(format!("{}.fmu", model.spec().name));
+    let contents = FmuContents {
+        model: &model,
+        model_json: &json,
+        library: &fmi_common::library_path(),
+        licenses: None,
+        excitation: None,
+    };
+    write_fmu(&contents, &fmu).unwrap();
+    (model, fmu)
+}
+
+/// The drive input a master ramps and its start value.
+fn drive_input(model: &Model) -> (&'static str, f64) {
+    let op = &model.spec().operating;
+    match op.drive {
+        Drive::Speed => ("op_speed", op.speed_rpm),
+        Drive::Torque => ("op_drive_torque", op.drive_torque),
+    }
+}
+
+#[test]
+fn the_fmi_crate_imports_and_runs_every_shipped_model() {
+    for path in shipped() {
+        let (model, fmu) = package(&path);
+        let import: Fmi2Import = fmi::import::from_path(&fmu).expect("import the FMU");
+        let table = VariableTable::new(&model);
+        assert_eq!(
+            import.model_description().guid,
+            gearbox_nvh_fmu::description::guid(&model, &table)
+        );
+        let outs: Vec<u32> = table
+            .vars
+            .iter()
+            .filter(|v| matches!(v.binding, Binding::Output(_)) && v.ty == VarType::Real)
+            .map(|v| v.vr)
+            .collect();
+        let mut inst = import.instantiate_cs("shipped", false, true).unwrap();
+        let (input, start) = drive_input(&model);
+        let vr = table.by_name(input).unwrap().vr;
+        inst.setup_experiment(None, 0.0, None).unwrap();
+        inst.enter_initialization_mode().unwrap();
+        inst.exit_initialization_mode().unwrap();
+        let h = 1e-4;
+        for n in 0..50 {
+            // A ramp of 10 % over the run.
+            inst.set_real(&[vr], &[start * (1.0 + 0.002 * n as f64)])
+                .unwrap();
+            inst.do_step(n as f64 * h, h, true)
+                .unwrap_or_else(|e| panic!("{}: doStep {n}: {e:?}", path.display()));
+        }
+        let mut v = vec![0.0; outs.len()];
+        inst.get_real(&outs, &mut v).unwrap();
+        assert!(
+            v.iter().all(|x| x.is_finite()),
+            "{}: outputs finite",
+            path.display()
+        );
+        inst.terminate().unwrap();
+    }
+}
+
+const PY: &str = r#"
+import subprocess, sys, pathlib
+import numpy as np
+from fmpy import simulate_fmu
+from fmpy.validation import validate_fmu
+fmu, name, start = sys.argv[1], sys.argv[2], float(sys.argv[3])
+problems = validate_fmu(fmu)
+assert problems == [], problems
+exe = pathlib.Path(sys.executable).with_name("fmutool")
+p = subprocess.run([str(exe), "-input", fmu, "-check"], capture_output=True, text=True)
+assert "No semantic error" in p.stdout + p.stderr, p.stdout + p.stderr
+t_end = 0.02
+signal = np.array([(0.0, start), (t_end, 1.2 * start)], dtype=[("time", np.float64), (name, np.float64)])
+r = simulate_fmu(fmu, stop_time=t_end, output_interval=1e-4, input=signal)
+assert len(r) == 201, len(r)
+for field in r.dtype.names:
+    assert np.all(np.isfinite(r[field])), field
+print("ok", fmu)
+"#;
+
+#[test]
+fn fmpy_and_fmutool_accept_and_run_every_shipped_model() {
+    let py = root().join(".venv/bin/python");
+    if !py.is_file() {
+        assert_ne!(
+            std::env::var("CI").as_deref(),
+            Ok("true"),
+            ".venv/bin/python missing: CI must run ci/setup-python.sh first"
+        );
+        eprintln!("SKIPPED: .venv missing (run ci/setup-python.sh)");
+        return;
+    }
+    for path in shipped() {
+        let (model, fmu) = package(&path);
+        let (input, start) = drive_input(&model);
+        let out = Command::new(&py)
+            .args(["-c", PY])
+            .arg(&fmu)
+            .arg(input)
+            .arg(start.to_string())
+            .output()
+            .expect("run python");
+        assert!(
+            out.status.success(),
+            "{}: {}{}",
+            path.display(),
+            String::from_utf8_lossy(&out.stdout),
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+}
