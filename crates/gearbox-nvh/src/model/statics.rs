@@ -87,9 +87,9 @@ pub fn equilibrium(
     q.iter().all(|v| v.is_finite()).then_some(q)
 }
 
-/// Largest unbalanced force of `q` relative to the largest applied load: `|rhs - K q - f_c(q)
-/// - M r a|_max / |rhs|_max`, with the rigid acceleration `a` that balances best (the seed's
-/// table 8 asks for at most 1e-3).
+/// Largest unbalanced force of `q` relative to the largest applied load,
+/// `max|rhs - K q - f_c(q) - M r a| / max|rhs|`, with the rigid acceleration `a` that balances
+/// best (the seed's table 8 asks for at most 1e-3).
 pub fn residual(
     k_lin: &DMatrix<f64>,
     rhs: &DVector<f64>,
