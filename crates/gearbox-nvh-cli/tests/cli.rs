@@ -284,3 +284,31 @@ fn package_ships_an_excitation_descriptor_and_refuses_a_malformed_one() {
     );
     assert!(!dir.join("bad.fmu").exists());
 }
+
+#[test]
+fn static_prints_the_operating_point_of_the_rattle_model() {
+    // models/torsional_rattle.json: 0.05 N m on a 30 mm base radius, balanced by the load
+    // torque: the mesh carries T / r_bp = 1.6667 N from the start, plus the mesh damping force
+    // of the TE's rate at the start phase (c_m e', about 0.01 N).
+    let dir = scratch("static");
+    let model = PathBuf::from(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../models/torsional_rattle.json"
+    ));
+    let out = dir.join("static.json");
+    let run = tool()
+        .arg("static")
+        .arg(&model)
+        .arg("--json")
+        .arg(&out)
+        .run_ok();
+    let stdout = cli::stdout(&run);
+    assert!(stdout.contains("gr_mesh_force"), "{stdout}");
+    let v = read_json(&out);
+    let f = v["gr_mesh_force"].as_f64().unwrap();
+    assert!((f - 0.05 / 0.03).abs() < 0.02, "{f}");
+    let w = v["gr_gear_speed"].as_f64().unwrap();
+    assert!((w - 800.0 * 23.0 / 67.0).abs() < 1e-3, "{w}");
+    assert!(v["sol_static_residual"].as_f64().unwrap() < 1e-9);
+    assert!(dir.join("static.json.manifest.json").is_file());
+}

@@ -5,6 +5,7 @@ pub mod benchmark;
 pub mod manifest;
 pub mod modes;
 pub mod montecarlo;
+pub mod operating;
 pub mod package;
 pub mod plot;
 pub mod simulate;
@@ -32,6 +33,8 @@ pub enum Command {
     Benchmark(benchmark::BenchmarkArgs),
     /// Undamped natural frequencies, modal damping ratios and mass-normalised shapes.
     Modes(modes::ModesArgs),
+    /// Static operating point: shaft speeds, mesh and bearing forces, load shares, balance.
+    Static(operating::StaticArgs),
     /// Order-tracked speed sweep of the receiver level with refined peaks.
     Sweep(sweep::SweepArgs),
     /// Seeded Monte Carlo propagation of relative parameter scatter.
@@ -47,6 +50,7 @@ pub fn run(cli: Cli) -> Result<(), String> {
     match &cli.command {
         Command::Benchmark(a) => benchmark::run(a),
         Command::Modes(a) => modes::run(a),
+        Command::Static(a) => operating::run(a),
         Command::Sweep(a) => sweep::run(a),
         Command::Montecarlo(a) => montecarlo::run(a),
         Command::Simulate(a) => simulate::run(a),
