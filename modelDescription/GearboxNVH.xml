@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="GearboxNVH" guid="{a9492447-7630-f475-e9c3-88a8362fe52b}" description="Seed paper benchmark (section 9, table 10): pinion, gear, housing seat and radiating panel on the line of action." author="GearboxNVH" version="0.1.0" license="MIT OR Apache-2.0" generationTool="GearboxNVH 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="GearboxNVH" guid="{6bcaad13-a0ad-807d-b486-b2436399e761}" description="Seed paper benchmark (section 9, table 10): pinion, gear, housing seat and radiating panel on the line of action." author="GearboxNVH" version="0.1.0" license="MIT OR Apache-2.0" generationTool="GearboxNVH 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="GearboxNVH" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rpm">
@@ -126,7 +126,7 @@
   </LogCategories>
   <DefaultExperiment startTime="0.0" stopTime="0.2" tolerance="1e-8" stepSize="1e-5"/>
   <ModelVariables>
-    <ScalarVariable name="op_speed" valueReference="1" description="pinion speed" causality="input" variability="continuous">
+    <ScalarVariable name="op_speed" valueReference="1" description="input shaft (pinion) speed" causality="input" variability="continuous">
       <Real declaredType="RotationalSpeed" unit="rpm" start="3000.0"/>
     </ScalarVariable>
     <ScalarVariable name="op_mesh_load" valueReference="2" description="static mesh force F0 along the line of action" causality="input" variability="continuous">

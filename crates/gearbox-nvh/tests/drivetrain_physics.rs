@@ -176,6 +176,13 @@ fn bearing_model(load_torque: f64) -> Model {
 fn a_speed_drive_with_load_torque_loads_the_bearings() {
     let tl = 30.0;
     let model = bearing_model(tl);
+    // Both operating values are inputs a master drives: the speed and the load torque.
+    let inputs: Vec<String> = Simulator::input_specs(&model)
+        .into_iter()
+        .map(|s| s.var.name)
+        .collect();
+    assert!(inputs.iter().any(|n| n == "op_speed"), "{inputs:?}");
+    assert!(inputs.iter().any(|n| n == "op_load_torque"), "{inputs:?}");
     let sim = Simulator::new(&model, &SolverOptions::default()).unwrap();
     // Moment balance of the gear: the mesh and the bearing carry T_l / r_g.
     let f = tl / rb(73);

@@ -103,6 +103,23 @@ impl Parameter {
     }
 }
 
+/// Whether the load torque acts (the input `op_load_torque`): every torque drive, and a speed
+/// drive of a train with a rotational input, whose output shaft it loads.
+pub fn has_load_torque(model: &ModelFile) -> bool {
+    let op = &model.operating;
+    let input = op
+        .input
+        .as_deref()
+        .or_else(|| model.meshes.first().map(|m| m.pinion.coordinate.as_str()));
+    let rotational = |name: &str| {
+        model
+            .coordinates
+            .iter()
+            .any(|c| c.name == name && c.kind == super::format::CoordinateKind::Rotational)
+    };
+    op.drive == Drive::Torque || input.is_some_and(rotational)
+}
+
 /// Every parameter of the model, in a stable order.
 pub fn parameters(model: &ModelFile) -> Vec<Parameter> {
     let mut out = Vec::new();
@@ -131,16 +148,18 @@ pub fn parameters(model: &ModelFile) -> Vec<Parameter> {
             p(
                 "op_drive_torque".into(),
                 "N.m",
-                "driving torque on the pinion".into(),
+                "driving torque on the input shaft".into(),
                 Target::DriveTorque,
             )
             .input(Input::DriveTorque),
         );
+    }
+    if has_load_torque(model) {
         out.push(
             p(
                 "op_load_torque".into(),
                 "N.m",
-                "load torque on the gear".into(),
+                "load torque on the output shaft".into(),
                 Target::LoadTorque,
             )
             .input(Input::LoadTorque),

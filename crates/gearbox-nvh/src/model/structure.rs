@@ -204,7 +204,7 @@ impl Structure {
                 f[i] += op.drive_torque;
             }
         }
-        if op.drive == Drive::Torque || self.held.is_some() {
+        if super::params::has_load_torque(model) {
             if let Some(o) = self.output {
                 f[o] -= op.load_torque;
             }

@@ -231,21 +231,27 @@ impl Simulator {
         if spec.operating.drive == Drive::Speed {
             v.push(InputSpec {
                 input: Input::Speed,
-                var: real("op_speed", "rpm", "pinion speed"),
+                var: real("op_speed", "rpm", "input shaft (pinion) speed"),
                 start: spec.operating.speed_rpm,
             });
         } else {
             v.push(InputSpec {
                 input: Input::DriveTorque,
-                var: real("op_drive_torque", "N.m", "driving torque on the pinion"),
+                var: real(
+                    "op_drive_torque",
+                    "N.m",
+                    "driving torque on the input shaft",
+                ),
                 start: spec.operating.drive_torque,
             });
+        }
+        if crate::model::params::has_load_torque(spec) {
             v.push(InputSpec {
                 input: Input::LoadTorque,
                 var: real(
                     "op_load_torque",
                     "N.m",
-                    "load torque on the gear, opposing its rotation",
+                    "load torque on the output shaft, opposing its rotation",
                 ),
                 start: spec.operating.load_torque,
             });

@@ -251,7 +251,11 @@ impl System {
         } else {
             s.input.zip(s.output)
         };
-        let speed_load = if s.held.is_some() { s.output } else { None };
+        let speed_load = if speed_driven && crate::model::params::has_load_torque(spec) {
+            s.output
+        } else {
+            None
+        };
         let mut roots = Vec::new();
         for (j, m) in meshes.iter().enumerate() {
             if m.backlash > 0.0 {
