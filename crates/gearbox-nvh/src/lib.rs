@@ -1,6 +1,7 @@
 //! GearboxNVH physics core: gearbox vibration and noise for NVH engineers, without FFI.
 //!
-//! Layers: [`model`] (the physics definition and its validation), [`excitation`] (mesh
+//! Layers: [`model`] (the physics definition and its validation), [`drivetrain`] (shafts,
+//! gears, bearings and planetary stages compiled into a model), [`excitation`] (mesh
 //! excitation from Fourier series, LTCA/measurement descriptors and streamed inputs),
 //! [`analysis`] (linear analyses at the operating point), [`transient`] (the nonlinear
 //! time-domain model), [`ode`] (the integrators, apart from any gearbox model), [`signal`] (the input signal with FMI input
@@ -12,6 +13,7 @@
 pub mod analysis;
 pub mod benchmark;
 pub mod codec;
+pub mod drivetrain;
 pub mod excitation;
 pub mod linalg;
 pub mod model;

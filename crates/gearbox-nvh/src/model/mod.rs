@@ -42,32 +42,13 @@ impl Model {
         Model::from_json(&text, &source)
     }
 
-    /// Parse and check JSON text; `source` names it in errors.
+    /// Parse and check JSON text; `source` names it in errors. A top-level `drivetrain` key
+    /// makes it a drivetrain file, compiled into the generic model (`crate::drivetrain`).
     pub fn from_json(text: &str, source: &str) -> Result<Model, ModelError> {
-        let de = &mut serde_json::Deserializer::from_str(text);
-        let spec: ModelFile = serde_path_to_error::deserialize(de).map_err(|e| {
-            let inner = e.inner();
-            let path = e.path().to_string();
-            match inner.classify() {
-                serde_json::error::Category::Data => ModelError::Invalid {
-                    source: source.to_string(),
-                    errors: vec![FieldError::new(
-                        if path == "." {
-                            "(top level)".into()
-                        } else {
-                            path
-                        },
-                        strip_position(&inner.to_string()),
-                    )],
-                },
-                _ => ModelError::Syntax {
-                    source: source.to_string(),
-                    line: inner.line(),
-                    column: inner.column(),
-                    reason: strip_position(&inner.to_string()),
-                },
-            }
-        })?;
+        if crate::drivetrain::is_drivetrain(text) {
+            return crate::drivetrain::model_from_json(text, source);
+        }
+        let spec: ModelFile = parse_json(text, source)?;
         Model::new(spec, source)
     }
 
@@ -121,6 +102,37 @@ impl Model {
     pub fn parameter(&self, name: &str) -> Option<f64> {
         params::find(&self.spec, name).map(|p| params::get(&self.spec, p.target))
     }
+}
+
+/// Deserialize JSON text, errors with their field path (`meshes[1].k_mean`).
+pub(crate) fn parse_json<T: serde::de::DeserializeOwned>(
+    text: &str,
+    source: &str,
+) -> Result<T, ModelError> {
+    let de = &mut serde_json::Deserializer::from_str(text);
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        let inner = e.inner();
+        let path = e.path().to_string();
+        match inner.classify() {
+            serde_json::error::Category::Data => ModelError::Invalid {
+                source: source.to_string(),
+                errors: vec![FieldError::new(
+                    if path == "." {
+                        "(top level)".into()
+                    } else {
+                        path
+                    },
+                    strip_position(&inner.to_string()),
+                )],
+            },
+            _ => ModelError::Syntax {
+                source: source.to_string(),
+                line: inner.line(),
+                column: inner.column(),
+                reason: strip_position(&inner.to_string()),
+            },
+        }
+    })
 }
 
 /// serde_json appends " at line L column C"; the path already says where.
