@@ -135,7 +135,13 @@ fn constraint_rows(model: &ModelFile, kinds: &[CoordinateKind], meshes: &[MeshRo
     let index = |name: &str| model.coordinates.iter().position(|c| c.name == name);
     let mut rows = Vec::new();
     for (j, m) in meshes.iter().enumerate() {
-        let coef = (0..n).map(|i| if rot(i) { m.g[i] } else { 0.0 }).collect();
+        // The gears' spin carries the ratio chain: other rotational entries of an explicit
+        // line of action (the tilt of a 3-D mesh) are deformation, zero in the rigid rotation.
+        let carrier = model.meshes[j].carrier.as_deref().and_then(index);
+        let spin = |i: usize| i == m.pinion || i == m.gear || Some(i) == carrier;
+        let coef = (0..n)
+            .map(|i| if rot(i) && spin(i) { m.g[i] } else { 0.0 })
+            .collect();
         rows.push(Row {
             coef,
             path: format!("meshes[{j}]"),
@@ -210,7 +216,9 @@ fn rigid_rotation(rows: &[Row], n: usize, input: usize) -> Option<Vec<f64>> {
     let b = DVector::from_fn(rows.len(), |i, _| -rows[i].coef[input]);
     let x = a.svd(true, true).solve(&b, 1e-12).ok()?;
     for (j, &i) in free.iter().enumerate() {
-        r[i] = x[j];
+        // Round-off of the least squares on coordinates the chain does not turn (the tilt of
+        // a 3-D shaft) is zero, so the free-rotation test sees no residue there.
+        r[i] = if x[j].abs() < 1e-12 { 0.0 } else { x[j] };
     }
     Some(r)
 }
