@@ -89,3 +89,19 @@ fn static_mesh_and_bearing_forces_balance() {
         "input torque",
     );
 }
+
+#[test]
+fn the_transient_runs_from_the_static_point() {
+    // The shipped model as is (with its TE): 2 ms at 10000 rpm, about 7 mesh periods of stage 1.
+    let path = format!(
+        "{}/../../models/ev_two_stage_helical.json",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let model = Model::load(std::path::Path::new(&path)).unwrap();
+    let mut sim = Simulator::new(&model, &SolverOptions::default()).unwrap();
+    sim.advance_to(2e-3).unwrap();
+    assert!(sim.outputs().iter().all(|v| v.is_finite()));
+    let speed = sim.outputs()[common::output_index(&model, "sh_out_speed")];
+    let nominal = 10000.0 * (21.0 / 64.0) * (19.0 / 56.0);
+    assert!((speed - nominal).abs() < 0.01 * nominal, "{speed} rpm");
+}
