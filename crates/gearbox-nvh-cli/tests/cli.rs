@@ -312,3 +312,68 @@ fn static_prints_the_operating_point_of_the_rattle_model() {
     assert!(v["sol_static_residual"].as_f64().unwrap() < 1e-9);
     assert!(dir.join("static.json.manifest.json").is_file());
 }
+
+#[test]
+fn the_example_gearboxes_run_in_every_command() {
+    // The shipped drivetrains: static point, modes and a short transient each succeed, and the
+    // output shaft turns at the product of the tooth ratios (64/21 x 56/19 reduction; 1 + 84/36
+    // for the planetary stage with a fixed ring).
+    let root = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../models"));
+    let dir = scratch("examples");
+    for (file, ratio) in [
+        ("ev_two_stage_helical.json", (21.0 / 64.0) * (19.0 / 56.0)),
+        ("planetary_4p.json", 36.0 / 120.0),
+    ] {
+        let model = root.join(file);
+        let out = dir.join(format!("{file}.static.json"));
+        tool()
+            .arg("static")
+            .arg(&model)
+            .arg("--json")
+            .arg(&out)
+            .run_ok();
+        let v = read_json(&out);
+        let w_in = v["sh_in_speed"].as_f64().unwrap();
+        let w_out = v["sh_out_speed"].as_f64().unwrap();
+        assert!(
+            (w_out - w_in * ratio).abs() < 1e-9 * w_out,
+            "{file}: {w_out}"
+        );
+        assert!(v["sol_static_residual"].as_f64().unwrap() < 1e-9, "{file}");
+        let modes = tool().arg("modes").arg(&model).run_ok();
+        assert!(cli::stdout(&modes).contains("mode"), "{file}");
+        let csv = dir.join(format!("{file}.csv"));
+        tool()
+            .arg("simulate")
+            .arg(&model)
+            .args(["--t-end", "0.002", "--dt-out", "1e-4", "--out"])
+            .arg(&csv)
+            .run_ok();
+        let rows = std::fs::read_to_string(&csv).unwrap().lines().count();
+        assert_eq!(rows, 22, "{file}: header and 21 rows");
+    }
+}
+
+#[test]
+fn a_closed_stdout_ends_quietly() {
+    use std::io::Read;
+    use std::process::Stdio;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_gearbox-nvh"))
+        .arg("modes")
+        .arg(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../models/planetary_4p.json"
+        ))
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Read one byte, then close the pipe as `| head -c 1` would (the table is 80 kB, more
+    // than a pipe buffers).
+    let mut one = [0u8; 1];
+    child.stdout.take().unwrap().read_exact(&mut one).unwrap();
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(out.status.success(), "{:?} {stderr}", out.status);
+}

@@ -170,6 +170,17 @@ fn a_tangential_pin_error_shifts_the_load_by_the_hand_calculation() {
         each + shift * 0.25,
         each + shift * 0.25,
     ];
+    // The stage's load-share outputs are the same forces over their mean.
+    let sim = Simulator::new(&model, &SolverOptions::default()).unwrap();
+    let mean = expected.iter().sum::<f64>() / 4.0;
+    for (k, e) in expected.iter().enumerate() {
+        let name = format!("pg_load_share[{}]", k + 1);
+        let share = sim.outputs()[common::output_index(&model, &name)];
+        assert!(
+            (share - e / mean).abs() < 1e-3 * shift / mean,
+            "{name}: {share}"
+        );
+    }
     for k in 0..4 {
         let err = (f[k] - expected[k]).abs() / shift;
         assert!(

@@ -138,11 +138,16 @@ impl<'a> Builder<'a> {
             format!("coordinates[{}]", self.out.coordinates.len()),
             path.into(),
         ));
+        // Speed and angle outputs for the shafts' references and the stage members, not for
+        // every node's torsion.
+        let speed_output =
+            (kind == CoordinateKind::Rotational && name.ends_with("_rz")).then_some(false);
         self.out.coordinates.push(g::Coordinate {
             name: name.into(),
             kind,
             mass,
             inertia,
+            speed_output,
         });
     }
 
@@ -647,6 +652,7 @@ impl<'a> Builder<'a> {
             stiffness_source: m.stiffness_source,
             carrier: None,
             phase_offset: 0.0,
+            group: None,
         };
         self.mesh(mesh, p);
     }

@@ -417,6 +417,8 @@ impl Builder<'_> {
                 stiffness_source: m.stiffness_source,
                 carrier: carrier.clone(),
                 phase_offset: phase.rem_euclid(2.0 * PI),
+                // The sun-planet meshes share the stage's load: `<stage>_load_share[i]`.
+                group: (field == "sun").then(|| n.clone()),
             };
             self.mesh(mesh, &format!("{p}.{field}_mesh"));
         }

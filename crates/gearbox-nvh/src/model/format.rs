@@ -53,6 +53,10 @@ pub struct Coordinate {
     pub kind: CoordinateKind,
     pub mass: Option<f64>,
     pub inertia: Option<f64>,
+    /// Rotational coordinates that turn with the input get `<name>_speed` and `<name>_angle`
+    /// outputs unless this is `false` (a drivetrain keeps them for each shaft's reference).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed_output: Option<bool>,
 }
 
 /// A linear spring between two coordinates, or from one coordinate to `ground`.

@@ -299,6 +299,7 @@ impl Simulator {
                 kind: *kind,
                 mass: None,
                 inertia: None,
+                speed_output: None,
             };
             let rot = c.kind == crate::model::format::CoordinateKind::Rotational;
             let (u, uv, ua) = if rot {
@@ -417,7 +418,7 @@ impl Simulator {
             "1",
             "largest unbalanced force of the static operating point the run started from, relative to the largest applied load",
         ));
-        for shaft in system::shafts(&structure, spec.operating.drive) {
+        for shaft in system::shafts(&structure, spec) {
             v.push(real(
                 &format!("{}_speed", shaft.name),
                 "rpm",

@@ -314,7 +314,7 @@ impl System {
             torque,
             speed_load,
             ratio: s.ratio.clone(),
-            shafts: shafts(&s, spec.operating.drive),
+            shafts: shafts(&s, spec),
             groups: load_groups(spec),
             roots,
             atol: atol_v,
@@ -936,7 +936,14 @@ pub struct Shaft {
 
 /// The shafts of a structure: every rotational coordinate that turns with the input (the held
 /// input first), every rotational coordinate under torque drive.
-pub fn shafts(s: &crate::model::Structure, drive: Drive) -> Vec<Shaft> {
+pub fn shafts(s: &crate::model::Structure, spec: &crate::model::format::ModelFile) -> Vec<Shaft> {
+    let drive = spec.operating.drive;
+    let wanted = |name: &str| {
+        spec.coordinates
+            .iter()
+            .find(|c| c.name == name)
+            .is_none_or(|c| c.speed_output != Some(false))
+    };
     let mut out: Vec<Shaft> = s
         .held
         .iter()
@@ -948,7 +955,7 @@ pub fn shafts(s: &crate::model::Structure, drive: Drive) -> Vec<Shaft> {
         .collect();
     let torque = drive == Drive::Torque;
     for (i, (name, kind)) in s.names.iter().zip(&s.kinds).enumerate() {
-        if *kind == CoordinateKind::Rotational && (torque || s.ratio[i] != 0.0) {
+        if *kind == CoordinateKind::Rotational && (torque || s.ratio[i] != 0.0) && wanted(name) {
             out.push(Shaft {
                 name: name.clone(),
                 index: Some(i),
