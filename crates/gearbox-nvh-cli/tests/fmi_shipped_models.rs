@@ -123,16 +123,9 @@ print("ok", fmu)
 
 #[test]
 fn fmpy_and_fmutool_accept_and_run_every_shipped_model() {
-    let py = root().join(".venv/bin/python");
-    if !py.is_file() {
-        assert_ne!(
-            std::env::var("CI").as_deref(),
-            Ok("true"),
-            ".venv/bin/python missing: CI must run ci/setup-python.sh first"
-        );
-        eprintln!("SKIPPED: .venv missing (run ci/setup-python.sh)");
+    let Some(py) = test_support::cli::venv_python(&root()) else {
         return;
-    }
+    };
     for path in shipped() {
         let (model, fmu) = package(&path);
         let (input, start) = drive_input(&model);

@@ -45,16 +45,9 @@ fn torque_model_description_declares_each_name_once() {
 
 #[test]
 fn torque_model_fmu_passes_fmpy_validation() {
-    let py = root().join(".venv/bin/python");
-    if !py.is_file() {
-        assert_ne!(
-            std::env::var("CI").as_deref(),
-            Ok("true"),
-            ".venv/bin/python missing: CI must run ci/setup-python.sh first"
-        );
-        eprintln!("SKIPPED: .venv missing (run ci/setup-python.sh)");
+    let Some(py) = test_support::cli::venv_python(&root()) else {
         return;
-    }
+    };
     let model = Model::load(&model_path()).unwrap();
     let json = std::fs::read_to_string(model_path()).unwrap();
     let dir = root().join("target/test-fmu/torque_model");

@@ -19,15 +19,7 @@ fn root() -> PathBuf {
 }
 
 fn python() -> Option<PathBuf> {
-    let p = root().join(".venv/bin/python");
-    if p.is_file() {
-        return Some(p);
-    }
-    if std::env::var("CI").as_deref() == Ok("true") {
-        panic!(".venv/bin/python missing: CI must run ci/setup-python.sh first");
-    }
-    eprintln!("SKIPPED: .venv missing (run ci/setup-python.sh)");
-    None
+    test_support::cli::venv_python(&root())
 }
 
 /// The library's own transient at 3000 rpm on a 1e-4 s grid: the reference for fmpy.

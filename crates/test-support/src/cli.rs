@@ -83,3 +83,20 @@ pub fn scratch(prefix: &str, name: &str) -> PathBuf {
     std::fs::create_dir_all(&dir).unwrap();
     dir
 }
+
+/// The Python of the virtual environment ci/setup-python.sh builds at `<root>/.venv`: `None`
+/// (the caller skips, saying so) when it is missing outside CI; a missing one fails under
+/// `CI=true`, where the tests it runs are required.
+pub fn venv_python(root: &Path) -> Option<PathBuf> {
+    let p = root.join(".venv/bin/python");
+    if p.is_file() {
+        return Some(p);
+    }
+    assert_ne!(
+        std::env::var("CI").as_deref(),
+        Ok("true"),
+        ".venv/bin/python missing: CI must run ci/setup-python.sh first"
+    );
+    eprintln!("SKIPPED: .venv missing (run ci/setup-python.sh)");
+    None
+}

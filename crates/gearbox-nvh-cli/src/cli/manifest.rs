@@ -55,6 +55,26 @@ pub fn manifest_json(rec: &RunRecord) -> Value {
 }
 
 /// Write the manifest beside `result`.
+/// Write `value` as pretty JSON to `path` and the manifest of a parameterless run beside it.
+pub fn write_json_result(
+    path: &Path,
+    value: &Value,
+    command: &str,
+    model: &LoadedModel,
+) -> Result<(), String> {
+    let text = serde_json::to_string_pretty(value).map_err(|e| e.to_string())?;
+    write_file(path, &text)?;
+    let rec = RunRecord {
+        command,
+        model,
+        parameters: serde_json::json!({}),
+        seed: None,
+        status: "ok",
+        outputs: vec![path],
+    };
+    write_manifest(path, &rec).map(|_| ())
+}
+
 pub fn write_manifest(result: &Path, rec: &RunRecord) -> Result<PathBuf, String> {
     let path = manifest_path(result);
     let text = serde_json::to_string_pretty(&manifest_json(rec)).map_err(|e| e.to_string())?;

@@ -1,7 +1,7 @@
 //! `gearbox-nvh modes [MODEL.json] [--json PATH]`
 
-use super::manifest::{write_manifest, RunRecord};
-use super::{load_model, write_file};
+use super::load_model;
+use super::manifest::write_json_result;
 use clap::Args;
 use gearbox_nvh::analysis::modes::Modes;
 use serde_json::json;
@@ -50,19 +50,7 @@ pub fn run(a: &ModesArgs) -> Result<(), String> {
             "damping_ratio": modes.damping_ratio,
             "shapes": shapes,
         });
-        write_file(
-            path,
-            &serde_json::to_string_pretty(&out).map_err(|e| e.to_string())?,
-        )?;
-        let rec = RunRecord {
-            command: "modes",
-            model: &loaded,
-            parameters: json!({}),
-            seed: None,
-            status: "ok",
-            outputs: vec![path],
-        };
-        write_manifest(path, &rec)?;
+        write_json_result(path, &out, "modes", &loaded)?;
     }
     Ok(())
 }

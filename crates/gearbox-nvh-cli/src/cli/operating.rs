@@ -2,8 +2,8 @@
 //! from and the linear analyses linearise about: shaft speeds, mesh forces and deflections,
 //! bearing reactions, planet load shares and the force-balance residual.
 
-use super::manifest::{write_manifest, RunRecord};
-use super::{load_model, write_file};
+use super::load_model;
+use super::manifest::write_json_result;
 use clap::Args;
 use gearbox_nvh::transient::{Simulator, SolverOptions};
 use serde_json::{json, Map, Value};
@@ -107,17 +107,7 @@ pub fn run(a: &StaticArgs) -> Result<(), String> {
     println!("force-balance residual {residual:.3e} of the largest applied load");
     out.insert("sol_static_residual".into(), json!(residual));
     if let Some(path) = &a.json {
-        let text = serde_json::to_string_pretty(&Value::Object(out)).map_err(|e| e.to_string())?;
-        write_file(path, &text)?;
-        let rec = RunRecord {
-            command: "static",
-            model: &loaded,
-            parameters: json!({}),
-            seed: None,
-            status: "ok",
-            outputs: vec![path],
-        };
-        write_manifest(path, &rec)?;
+        write_json_result(path, &Value::Object(out), "static", &loaded)?;
     }
     Ok(())
 }
