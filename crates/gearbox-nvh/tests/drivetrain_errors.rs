@@ -309,3 +309,14 @@ fn fixed_and_free_members_must_match_their_shafts() {
     });
     has(&e, "drivetrain.planetary[0].carrier.shaft", "missing");
 }
+
+#[test]
+fn a_locked_planetary_stage_cannot_turn() {
+    // Sun and carrier on the input shaft with the ring fixed: the Willis equation
+    // (w_s - w_c) / (w_r - w_c) = -z_r / z_s then forces every member to stand still.
+    let e = planetary(|st| st["carrier"]["shaft"] = "sh_in".into());
+    assert!(
+        e.iter().any(|(_, r)| r.contains("cannot turn")),
+        "expected a refusal naming the locked train, got {e:?}"
+    );
+}
