@@ -71,15 +71,7 @@ fn advance_to_allocates_nothing() {
         ("descriptor", &backlash, Some(&table)),
     ];
     for (name, model, exc) in cases {
-        // TR-BDF2 chatters on the grazing Hertzian seat bearing of the descriptor case once it
-        // starts at its true static contact (a limit of the implicit method's event handling,
-        // left to the performance issue); its allocations are covered by the other cases.
-        let methods: &[Method] = if exc.is_some() {
-            &[Method::Explicit]
-        } else {
-            &[Method::Explicit, Method::Implicit]
-        };
-        for &method in methods {
+        for method in [Method::Explicit, Method::Implicit] {
             let n = count(model, method, exc);
             assert_eq!(
                 n, 0,

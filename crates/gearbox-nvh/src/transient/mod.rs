@@ -1105,7 +1105,10 @@ impl Simulator {
         }
         self.y.copy_from_slice(&self.y_ev);
         self.t = t_ev;
-        self.pin_theta();
+        // No re-pinning of theta_p here: the located state is on the new side of its root, and
+        // moving the phase by a rounding step could put it back on the old side, so that the
+        // classification below would keep the old mode and the same root would be found again
+        // at once, forever (the next accepted step pins theta_p).
         // Every element is re-classified: roots that coincide (a flank and the clip of an
         // undamped mesh) switch together.
         let modes_before = self.stats.events;
