@@ -311,6 +311,15 @@ impl Stepper {
             Method::Implicit => Stepper::TrBdf2(trbdf2::TrBdf2::new(len, n_err)),
         }
     }
+
+    /// What later steps depend on besides the state (TR-BDF2's kept Jacobian), for a restore
+    /// that continues bit-identically. DOP853 keeps nothing across steps but `f0`.
+    pub fn visit_cache<V: crate::codec::Visitor>(&mut self, v: &mut V) -> Result<(), String> {
+        match self {
+            Stepper::Dop853(_) => Ok(()),
+            Stepper::TrBdf2(s) => s.visit_cache(v),
+        }
+    }
 }
 
 /// Forwards every call to the chosen method.

@@ -165,6 +165,22 @@ impl TrBdf2 {
         None
     }
 
+    /// The kept Jacobian, whether it is current and the step size of its LU; the LU is formed
+    /// again from them (a deterministic function of both), so a restored solver continues with
+    /// the Newton matrix the saved one had.
+    pub fn visit_cache<V: crate::codec::Visitor>(&mut self, v: &mut V) -> Result<(), String> {
+        use crate::codec::Codec;
+        crate::codec::fixed(v, &mut self.jac, "TR-BDF2 Jacobian")?;
+        self.jac_valid.visit(v)?;
+        self.lu_h.visit(v)?;
+        self.newton_failures.visit(v)?;
+        if self.jac_valid && self.lu_h.is_finite() && !self.factor(self.lu_h) {
+            self.jac_valid = false;
+            self.lu_h = f64::NAN;
+        }
+        Ok(())
+    }
+
     /// Forget the Jacobian (the contact mode or an input changed).
     pub fn invalidate(&mut self) {
         self.jac_valid = false;

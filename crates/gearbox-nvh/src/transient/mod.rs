@@ -1306,6 +1306,7 @@ impl Simulator {
         }
         self.solver.h_next.visit(v)?;
         self.solver.ctrl.err_old.visit(v)?;
+        self.solver.stepper.visit_cache(v)?;
         codec::fixed(v, &mut self.contact_events, "contact counters")?;
         self.e0.visit(v)?;
         self.energy_jumps.visit(v)?;
