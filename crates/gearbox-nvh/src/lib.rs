@@ -15,6 +15,7 @@ pub mod benchmark;
 pub mod codec;
 pub mod drivetrain;
 pub mod excitation;
+pub mod files;
 pub mod linalg;
 pub mod model;
 pub mod ode;

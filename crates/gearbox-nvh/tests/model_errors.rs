@@ -234,3 +234,25 @@ fn all_problems_are_reported_at_once() {
     let err = refused(&v);
     assert!(err.field_errors().len() >= 3, "{err}");
 }
+
+#[test]
+fn an_oversized_file_is_refused_before_it_is_read() {
+    // A sparse 65 MiB file: over the 64 MiB cap of every input file (model and descriptor).
+    let dir = std::env::temp_dir().join(format!("gnvh-big-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("huge.json");
+    std::fs::File::create(&path)
+        .unwrap()
+        .set_len(65 << 20)
+        .unwrap();
+    let err = Model::load(&path).unwrap_err().to_string();
+    assert!(
+        err.contains("huge.json") && err.contains("more than the 64 MiB"),
+        "{err}"
+    );
+    let err = gearbox_nvh::excitation::descriptor::Descriptor::load(&path)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("more than the 64 MiB"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -238,9 +238,9 @@ impl Descriptor {
     /// Read a `.json` or `.csv` descriptor.
     pub fn load(path: &std::path::Path) -> Result<Descriptor, ExcitationError> {
         let source = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| ExcitationError::Io {
+        let text = crate::files::read_text(path).map_err(|reason| ExcitationError::Io {
             source: source.clone(),
-            reason: e.to_string(),
+            reason,
         })?;
         match path.extension().and_then(|e| e.to_str()) {
             Some(ext) if ext.eq_ignore_ascii_case("csv") => super::csv::from_csv(&text, &source),

@@ -36,9 +36,9 @@ impl Model {
     /// Read and check a model file.
     pub fn load(path: &Path) -> Result<Model, ModelError> {
         let source = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| ModelError::Io {
+        let text = crate::files::read_text(path).map_err(|reason| ModelError::Io {
             source: source.clone(),
-            reason: e.to_string(),
+            reason,
         })?;
         Model::from_json(&text, &source)
     }
