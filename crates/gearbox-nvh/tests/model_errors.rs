@@ -256,3 +256,17 @@ fn an_oversized_file_is_refused_before_it_is_read() {
     assert!(err.contains("more than the 64 MiB"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_model_beyond_the_coordinate_cap_is_refused_before_its_matrices_exist() {
+    let mut v = benchmark_value();
+    let many: Vec<Value> = (0..2001)
+        .map(|i| serde_json::json!({ "name": format!("hsg_m{i}"), "kind": "translational", "mass": 1.0 }))
+        .collect();
+    v["coordinates"] = Value::Array(many);
+    assert_field(
+        &refused(&v),
+        "coordinates",
+        "more than the 2000 a model may have",
+    );
+}

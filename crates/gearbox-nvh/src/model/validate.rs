@@ -74,6 +74,9 @@ pub fn check(model: &ModelFile) -> Vec<FieldError> {
     let mut c = Checker { errors: Vec::new() };
     check_model_name(&mut c, &model.name);
     let coords = check_coordinates(&mut c, model);
+    if model.coordinates.len() > MAX_COORDINATES {
+        return c.errors;
+    }
     check_unique_names(&mut c, model);
     for (i, s) in model.springs.iter().enumerate() {
         let p = format!("springs[{i}]");
@@ -119,9 +122,23 @@ fn check_model_name(c: &mut Checker, name: &str) {
     }
 }
 
+/// The most coordinates a model may have: its matrices are dense (n^2 values each), and a
+/// larger model is a reduced FE housing that should be reduced further.
+pub const MAX_COORDINATES: usize = 2000;
+
 fn check_coordinates(c: &mut Checker, model: &ModelFile) -> HashMap<String, CoordinateKind> {
     if model.coordinates.is_empty() {
         c.fail("coordinates", "at least one coordinate is needed");
+    }
+    if model.coordinates.len() > MAX_COORDINATES {
+        c.fail(
+            "coordinates",
+            format!(
+                "{} coordinates, more than the {MAX_COORDINATES} a model may have (the matrices are dense)",
+                model.coordinates.len()
+            ),
+        );
+        return HashMap::new();
     }
     let mut kinds = HashMap::new();
     for (i, q) in model.coordinates.iter().enumerate() {
