@@ -14,7 +14,7 @@
 //! loaded again.
 #![allow(unsafe_code)]
 
-use crate::logging::{LogCategory, LogSink};
+use crate::logging::{CallLog, LogCategory, LogSink};
 use crate::slave::Slave;
 use crate::state::Call;
 use crate::status::{error, FmiError, FmiResult, Status};
@@ -80,7 +80,8 @@ impl LogSink for MasterLogger {
 }
 
 /// Run one call on an instance through [`crate::run`] (state check, panic barrier, status
-/// mapping, logging); a null instance is refused.
+/// mapping, logging; `args` writes the call's arguments when logCalls is on); a null instance
+/// is refused.
 ///
 /// # Safety
 /// `c` is null or an instance of `S` returned by [`instantiate`] that is not freed and not used
@@ -88,6 +89,7 @@ impl LogSink for MasterLogger {
 pub unsafe fn with_instance<S: Slave>(
     c: Fmi2Component,
     call: Call,
+    args: impl FnOnce(&mut CallLog),
     f: impl FnOnce(&mut S) -> FmiResult,
 ) -> Fmi2Status {
     if c.is_null() {
@@ -95,7 +97,16 @@ pub unsafe fn with_instance<S: Slave>(
     }
     // SAFETY: see the function's contract; the reference does not outlive this call.
     let inst = unsafe { &mut *(c as *mut S) };
-    crate::slave::run(inst, call, f) as Fmi2Status
+    crate::slave::run(inst, call, args, f) as Fmi2Status
+}
+
+/// The strings of an output array the FMU wrote (fmi2GetString), for the call's message.
+///
+/// # Safety
+/// As [`strs`], after a successful fmi2GetString.
+pub unsafe fn out_strs<'a>(p: *mut *const c_char, n: usize) -> FmiResult<Vec<Option<&'a str>>> {
+    // SAFETY: the caller's contract.
+    unsafe { strs(p as *const *const c_char, n) }
 }
 
 /// The error of a null pointer.
@@ -159,7 +170,7 @@ pub fn handle(p: Fmi2FmuState) -> Option<usize> {
     (!p.is_null()).then_some(p as usize)
 }
 
-/// fmi2Instantiate of `S`: refuses a null callback struct, an empty name, another type than
+/// fmi2Instantiate of `S`: refuses a null callback struct, an empty or blank name, another type than
 /// Co-Simulation and a null GUID, with a message to the master's logger.
 ///
 /// # Safety
@@ -194,8 +205,9 @@ pub unsafe fn instantiate<S: Slave>(
             );
             std::ptr::null_mut()
         };
-        let Some(name) = name.filter(|n| !n.is_empty()) else {
-            return fail(&sink, "instanceName is null or empty");
+        // A name of blanks names nothing either: refused like an empty one.
+        let Some(name) = name.filter(|n| !n.trim().is_empty()) else {
+            return fail(&sink, "instanceName is null, empty or only blanks");
         };
         if fmu_type != 1 {
             return fail(&sink, &format!("fmuType {fmu_type}: this FMU supports Co-Simulation (fmi2CoSimulation = 1) only"));
@@ -210,7 +222,16 @@ pub unsafe fn instantiate<S: Slave>(
             return fail(&sink, "fmuResourceLocation is not UTF-8");
         }
         match S::instantiate(name, guid, location, logging_on != 0, Box::new(sink)) {
-            Ok(inst) => Box::into_raw(Box::new(inst)) as Fmi2Component,
+            Ok(inst) => {
+                inst.logger().log_call("fmi2Instantiate", Status::Ok, |l| {
+                    l.string("instanceName", Some(name))
+                        .arg("fmuType", fmu_type)
+                        .string("fmuGUID", Some(guid))
+                        .string("fmuResourceLocation", location)
+                        .arg("loggingOn", logging_on);
+                });
+                Box::into_raw(Box::new(inst)) as Fmi2Component
+            }
             Err((sink, msg)) => fail(sink.as_ref(), &msg),
         }
     }));
@@ -226,7 +247,7 @@ pub unsafe fn free_instance<S: Slave>(c: Fmi2Component) {
         return;
     }
     // SAFETY: function contract.
-    let status = unsafe { with_instance::<S>(c, Call::FreeInstance, |_| Ok(Status::Ok)) };
+    let status = unsafe { with_instance::<S>(c, Call::FreeInstance, |_| {}, |_| Ok(Status::Ok)) };
     if status != Status::Ok as Fmi2Status {
         return;
     }
@@ -250,11 +271,16 @@ pub fn serialized<S: Slave>(s: &S, state: Fmi2FmuState, size: usize) -> FmiResul
 
 /// One exported function of an instance (used by [`export_fmi2!`](crate::export_fmi2)):
 /// `#[no_mangle]`, the instance `c` first, then the listed C arguments; the body runs through
-/// [`with_instance`] with the instance bound to the given name.
+/// [`with_instance`] with the instance bound to the given name. `log` is evaluated before the
+/// call and gives the closure that writes the arguments into the logCalls message (run after
+/// the call, only when the category is on).
 #[doc(hidden)]
 #[macro_export]
 macro_rules! __fmi2_export_fn {
     ($slave:ty; fn $name:ident($($arg:ident: $argty:ty),* $(,)?) => $call:ident |$i:ident| $body:expr) => {
+        $crate::__fmi2_export_fn! { $slave; fn $name($($arg: $argty),*) => $call log |_| {}; |$i| $body }
+    };
+    ($slave:ty; fn $name:ident($($arg:ident: $argty:ty),* $(,)?) => $call:ident log $log:expr; |$i:ident| $body:expr) => {
         /// # Safety
         /// FMI 2.0 contract: `c` from `fmi2Instantiate`, used by one thread; pointers are valid
         /// for the lengths passed with them.
@@ -264,7 +290,12 @@ macro_rules! __fmi2_export_fn {
             // one thread, pointers are valid for the lengths passed with them, and the body
             // null-checks every pointer (`slice`, `slice_mut`, `opt_str`) before use.
             unsafe {
-                $crate::ffi::with_instance::<$slave>(c, $crate::Call::$call, |$i: &mut $slave| $body)
+                $crate::ffi::with_instance::<$slave>(
+                    c,
+                    $crate::Call::$call,
+                    $log,
+                    |$i: &mut $slave| $body,
+                )
             }
         }
     };
@@ -322,7 +353,12 @@ macro_rules! export_fmi2 {
         }
 
         $crate::__fmi2_export_fn! { $slave;
-            fn fmi2SetDebugLogging(logging_on: $crate::ffi::Fmi2Boolean, n: usize, categories: *const *const ::std::ffi::c_char) => SetDebugLogging |i| {
+            fn fmi2SetDebugLogging(logging_on: $crate::ffi::Fmi2Boolean, n: usize, categories: *const *const ::std::ffi::c_char) => SetDebugLogging
+            log |l| {
+                l.arg("loggingOn", logging_on).arg("nCategories", n)
+                    .strings("categories", $crate::ffi::strs(categories, n).as_deref());
+            };
+            |i| {
                 let cats = $crate::ffi::slice(categories, n, "categories[]")?;
                 let mut names = Vec::with_capacity(n);
                 for &p in cats {
@@ -332,7 +368,13 @@ macro_rules! export_fmi2 {
             }
         }
         $crate::__fmi2_export_fn! { $slave;
-            fn fmi2SetupExperiment(tolerance_defined: $crate::ffi::Fmi2Boolean, tolerance: f64, start_time: f64, stop_time_defined: $crate::ffi::Fmi2Boolean, stop_time: f64) => SetupExperiment |i| {
+            fn fmi2SetupExperiment(tolerance_defined: $crate::ffi::Fmi2Boolean, tolerance: f64, start_time: f64, stop_time_defined: $crate::ffi::Fmi2Boolean, stop_time: f64) => SetupExperiment
+            log |l| {
+                l.arg("toleranceDefined", tolerance_defined).arg("tolerance", tolerance)
+                    .arg("startTime", start_time).arg("stopTimeDefined", stop_time_defined)
+                    .arg("stopTime", stop_time);
+            };
+            |i| {
                 $crate::Slave::setup_experiment(
                     i,
                     (tolerance_defined != 0).then_some(tolerance),
@@ -355,42 +397,86 @@ macro_rules! export_fmi2 {
         }
 
         $crate::__fmi2_export_fn! { $slave;
-            fn fmi2GetReal(vr: *const u32, nvr: usize, value: *mut f64) => GetReal |i| {
+            fn fmi2GetReal(vr: *const u32, nvr: usize, value: *mut f64) => GetReal
+            log |l| {
+                l.arg("nvr", nvr).values("vr", $crate::ffi::slice(vr, nvr, ""))
+                    .outputs("value", || $crate::ffi::slice(value, nvr, ""));
+            };
+            |i| {
                 $crate::Slave::get_real(i, $crate::ffi::slice(vr, nvr, "vr[]")?, $crate::ffi::slice_mut(value, nvr, "value[]")?)
             }
         }
         $crate::__fmi2_export_fn! { $slave;
-            fn fmi2GetInteger(vr: *const u32, nvr: usize, value: *mut ::std::ffi::c_int) => GetInteger |i| {
+            fn fmi2GetInteger(vr: *const u32, nvr: usize, value: *mut ::std::ffi::c_int) => GetInteger
+            log |l| {
+                l.arg("nvr", nvr).values("vr", $crate::ffi::slice(vr, nvr, ""))
+                    .outputs("value", || $crate::ffi::slice(value, nvr, ""));
+            };
+            |i| {
                 $crate::Slave::get_integer(i, $crate::ffi::slice(vr, nvr, "vr[]")?, $crate::ffi::slice_mut(value, nvr, "value[]")?)
             }
         }
         $crate::__fmi2_export_fn! { $slave;
-            fn fmi2GetBoolean(vr: *const u32, nvr: usize, value: *mut ::std::ffi::c_int) => GetBoolean |i| {
+            fn fmi2GetBoolean(vr: *const u32, nvr: usize, value: *mut ::std::ffi::c_int) => GetBoolean
+            log |l| {
+                l.arg("nvr", nvr).values("vr", $crate::ffi::slice(vr, nvr, ""))
+                    .outputs("value", || $crate::ffi::slice(value, nvr, ""));
+            };
+            |i| {
                 $crate::Slave::get_boolean(i, $crate::ffi::slice(vr, nvr, "vr[]")?, $crate::ffi::slice_mut(value, nvr, "value[]")?)
             }
         }
         $crate::__fmi2_export_fn! { $slave;
-            fn fmi2GetString(vr: *const u32, nvr: usize, value: *mut *const ::std::ffi::c_char) => GetString |i| {
+            fn fmi2GetString(vr: *const u32, nvr: usize, value: *mut *const ::std::ffi::c_char) => GetString
+            log |l| {
+                l.arg("nvr", nvr).values("vr", $crate::ffi::slice(vr, nvr, ""));
+                if l.succeeded() {
+                    l.strings("value", $crate::ffi::out_strs(value, nvr).as_deref());
+                } else {
+                    l.unwritten("value");
+                }
+            };
+            |i| {
                 $crate::Slave::get_string(i, $crate::ffi::slice(vr, nvr, "vr[]")?, $crate::ffi::slice_mut(value, nvr, "value[]")?)
             }
         }
         $crate::__fmi2_export_fn! { $slave;
-            fn fmi2SetReal(vr: *const u32, nvr: usize, value: *const f64) => SetReal |i| {
+            fn fmi2SetReal(vr: *const u32, nvr: usize, value: *const f64) => SetReal
+            log |l| {
+                l.arg("nvr", nvr).values("vr", $crate::ffi::slice(vr, nvr, ""))
+                    .values("value", $crate::ffi::slice(value, nvr, ""));
+            };
+            |i| {
                 $crate::Slave::set_real(i, $crate::ffi::slice(vr, nvr, "vr[]")?, $crate::ffi::slice(value, nvr, "value[]")?)
             }
         }
         $crate::__fmi2_export_fn! { $slave;
-            fn fmi2SetInteger(vr: *const u32, nvr: usize, value: *const ::std::ffi::c_int) => SetInteger |i| {
+            fn fmi2SetInteger(vr: *const u32, nvr: usize, value: *const ::std::ffi::c_int) => SetInteger
+            log |l| {
+                l.arg("nvr", nvr).values("vr", $crate::ffi::slice(vr, nvr, ""))
+                    .values("value", $crate::ffi::slice(value, nvr, ""));
+            };
+            |i| {
                 $crate::Slave::set_integer(i, $crate::ffi::slice(vr, nvr, "vr[]")?, $crate::ffi::slice(value, nvr, "value[]")?)
             }
         }
         $crate::__fmi2_export_fn! { $slave;
-            fn fmi2SetBoolean(vr: *const u32, nvr: usize, value: *const ::std::ffi::c_int) => SetBoolean |i| {
+            fn fmi2SetBoolean(vr: *const u32, nvr: usize, value: *const ::std::ffi::c_int) => SetBoolean
+            log |l| {
+                l.arg("nvr", nvr).values("vr", $crate::ffi::slice(vr, nvr, ""))
+                    .values("value", $crate::ffi::slice(value, nvr, ""));
+            };
+            |i| {
                 $crate::Slave::set_boolean(i, $crate::ffi::slice(vr, nvr, "vr[]")?, $crate::ffi::slice(value, nvr, "value[]")?)
             }
         }
         $crate::__fmi2_export_fn! { $slave;
-            fn fmi2SetString(vr: *const u32, nvr: usize, value: *const *const ::std::ffi::c_char) => SetString |i| {
+            fn fmi2SetString(vr: *const u32, nvr: usize, value: *const *const ::std::ffi::c_char) => SetString
+            log |l| {
+                l.arg("nvr", nvr).values("vr", $crate::ffi::slice(vr, nvr, ""))
+                    .strings("value", $crate::ffi::strs(value, nvr).as_deref());
+            };
+            |i| {
                 let vr = $crate::ffi::slice(vr, nvr, "vr[]")?;
                 // At most a few strings per call: this is not fmi2DoStep.
                 $crate::Slave::set_string(i, vr, &$crate::ffi::strs(value, nvr)?)
@@ -398,19 +484,35 @@ macro_rules! export_fmi2 {
         }
 
         $crate::__fmi2_export_fn! { $slave;
-            fn fmi2GetFMUstate(state: *mut $crate::ffi::Fmi2FmuState) => GetFmuState |i| {
+            fn fmi2GetFMUstate(state: *mut $crate::ffi::Fmi2FmuState) => GetFmuState
+            log |l| {
+                l.outputs("FMUstate", || $crate::ffi::slice(state, 1, ""));
+            };
+            |i| {
                 let out = $crate::ffi::slice_mut(state, 1, "FMUstate")?;
                 out[0] = $crate::Slave::get_fmu_state(i, $crate::ffi::handle(out[0]))? as $crate::ffi::Fmi2FmuState;
                 Ok($crate::Status::Ok)
             }
         }
         $crate::__fmi2_export_fn! { $slave;
-            fn fmi2SetFMUstate(state: $crate::ffi::Fmi2FmuState) => SetFmuState |i| {
+            fn fmi2SetFMUstate(state: $crate::ffi::Fmi2FmuState) => SetFmuState
+            log |l| {
+                l.arg("FMUstate", state);
+            };
+            |i| {
                 $crate::Slave::set_fmu_state(i, $crate::ffi::handle(state).ok_or_else(|| $crate::ffi::null("FMUstate"))?)
             }
         }
         $crate::__fmi2_export_fn! { $slave;
-            fn fmi2FreeFMUstate(state: *mut $crate::ffi::Fmi2FmuState) => FreeFmuState |i| {
+            fn fmi2FreeFMUstate(state: *mut $crate::ffi::Fmi2FmuState) => FreeFmuState
+            // the handle as passed: the call sets it to NULL
+            log {
+                let passed = $crate::ffi::slice(state, 1, "").map(|s| s[0]);
+                move |l| {
+                    l.values("FMUstate", passed.as_ref().map(::std::slice::from_ref));
+                }
+            };
+            |i| {
                 let out = $crate::ffi::slice_mut(state, 1, "FMUstate")?;
                 if let Some(h) = $crate::ffi::handle(out[0]) {
                     $crate::Slave::free_fmu_state(i, h)?;
@@ -420,14 +522,22 @@ macro_rules! export_fmi2 {
             }
         }
         $crate::__fmi2_export_fn! { $slave;
-            fn fmi2SerializedFMUstateSize(state: $crate::ffi::Fmi2FmuState, size: *mut usize) => SerializedFmuStateSize |i| {
+            fn fmi2SerializedFMUstateSize(state: $crate::ffi::Fmi2FmuState, size: *mut usize) => SerializedFmuStateSize
+            log |l| {
+                l.arg("FMUstate", state).outputs("size", || $crate::ffi::slice(size, 1, ""));
+            };
+            |i| {
                 let data = $crate::ffi::serialized(i, state, usize::MAX)?;
                 $crate::ffi::slice_mut(size, 1, "size")?[0] = data.len();
                 Ok($crate::Status::Ok)
             }
         }
         $crate::__fmi2_export_fn! { $slave;
-            fn fmi2SerializeFMUstate(state: $crate::ffi::Fmi2FmuState, bytes: *mut ::std::ffi::c_char, size: usize) => SerializeFmuState |i| {
+            fn fmi2SerializeFMUstate(state: $crate::ffi::Fmi2FmuState, bytes: *mut ::std::ffi::c_char, size: usize) => SerializeFmuState
+            log |l| {
+                l.arg("FMUstate", state).arg("serializedState", bytes).arg("size", size);
+            };
+            |i| {
                 let data = $crate::ffi::serialized(i, state, size)?;
                 let out = $crate::ffi::slice_mut(bytes as *mut u8, data.len(), "serializedState[]")?;
                 out.copy_from_slice(&data);
@@ -435,7 +545,12 @@ macro_rules! export_fmi2 {
             }
         }
         $crate::__fmi2_export_fn! { $slave;
-            fn fmi2DeSerializeFMUstate(bytes: *const ::std::ffi::c_char, size: usize, state: *mut $crate::ffi::Fmi2FmuState) => DeSerializeFmuState |i| {
+            fn fmi2DeSerializeFMUstate(bytes: *const ::std::ffi::c_char, size: usize, state: *mut $crate::ffi::Fmi2FmuState) => DeSerializeFmuState
+            log |l| {
+                l.arg("serializedState", bytes).arg("size", size)
+                    .outputs("FMUstate", || $crate::ffi::slice(state, 1, ""));
+            };
+            |i| {
                 let out = $crate::ffi::slice_mut(state, 1, "FMUstate")?;
                 let data = $crate::ffi::slice(bytes as *const u8, size, "serializedState[]")?;
                 out[0] = $crate::Slave::deserialize_fmu_state(i, data, $crate::ffi::handle(out[0]))? as $crate::ffi::Fmi2FmuState;
@@ -444,12 +559,22 @@ macro_rules! export_fmi2 {
         }
 
         $crate::__fmi2_export_fn! { $slave;
-            fn fmi2GetDirectionalDerivative(_v_unknown: *const u32, _n_unknown: usize, _v_known: *const u32, _n_known: usize, _dv_known: *const f64, _dv_unknown: *mut f64) => GetDirectionalDerivative |i| {
+            fn fmi2GetDirectionalDerivative(_v_unknown: *const u32, n_unknown: usize, _v_known: *const u32, n_known: usize, _dv_known: *const f64, _dv_unknown: *mut f64) => GetDirectionalDerivative
+            log |l| {
+                l.arg("nUnknown", n_unknown).arg("nKnown", n_known);
+            };
+            |i| {
                 $crate::Slave::get_directional_derivative(i)
             }
         }
         $crate::__fmi2_export_fn! { $slave;
-            fn fmi2SetRealInputDerivatives(vr: *const u32, nvr: usize, order: *const ::std::ffi::c_int, value: *const f64) => SetRealInputDerivatives |i| {
+            fn fmi2SetRealInputDerivatives(vr: *const u32, nvr: usize, order: *const ::std::ffi::c_int, value: *const f64) => SetRealInputDerivatives
+            log |l| {
+                l.arg("nvr", nvr).values("vr", $crate::ffi::slice(vr, nvr, ""))
+                    .values("order", $crate::ffi::slice(order, nvr, ""))
+                    .values("value", $crate::ffi::slice(value, nvr, ""));
+            };
+            |i| {
                 $crate::Slave::set_real_input_derivatives(
                     i,
                     $crate::ffi::slice(vr, nvr, "vr[]")?,
@@ -459,7 +584,13 @@ macro_rules! export_fmi2 {
             }
         }
         $crate::__fmi2_export_fn! { $slave;
-            fn fmi2GetRealOutputDerivatives(vr: *const u32, nvr: usize, order: *const ::std::ffi::c_int, value: *mut f64) => GetRealOutputDerivatives |i| {
+            fn fmi2GetRealOutputDerivatives(vr: *const u32, nvr: usize, order: *const ::std::ffi::c_int, value: *mut f64) => GetRealOutputDerivatives
+            log |l| {
+                l.arg("nvr", nvr).values("vr", $crate::ffi::slice(vr, nvr, ""))
+                    .values("order", $crate::ffi::slice(order, nvr, ""))
+                    .outputs("value", || $crate::ffi::slice(value, nvr, ""));
+            };
+            |i| {
                 $crate::Slave::get_real_output_derivatives(
                     i,
                     $crate::ffi::slice(vr, nvr, "vr[]")?,
@@ -470,7 +601,13 @@ macro_rules! export_fmi2 {
         }
 
         $crate::__fmi2_export_fn! { $slave;
-            fn fmi2DoStep(current_communication_point: f64, communication_step_size: f64, _no_set_fmu_state_prior: $crate::ffi::Fmi2Boolean) => DoStep |i| {
+            fn fmi2DoStep(current_communication_point: f64, communication_step_size: f64, no_set_fmu_state_prior: $crate::ffi::Fmi2Boolean) => DoStep
+            log |l| {
+                l.arg("currentCommunicationPoint", current_communication_point)
+                    .arg("communicationStepSize", communication_step_size)
+                    .arg("noSetFMUStatePriorToCurrentPoint", no_set_fmu_state_prior);
+            };
+            |i| {
                 $crate::Slave::do_step(i, current_communication_point, communication_step_size)
             }
         }
@@ -478,35 +615,55 @@ macro_rules! export_fmi2 {
             fn fmi2CancelStep() => CancelStep |i| $crate::Slave::cancel_step(i)
         }
         $crate::__fmi2_export_fn! { $slave;
-            fn fmi2GetStatus(kind: ::std::ffi::c_int, value: *mut $crate::ffi::Fmi2Status) => GetStatus |i| {
+            fn fmi2GetStatus(kind: ::std::ffi::c_int, value: *mut $crate::ffi::Fmi2Status) => GetStatus
+            log |l| {
+                l.arg("s", kind).outputs("value", || $crate::ffi::slice(value, 1, ""));
+            };
+            |i| {
                 let out = $crate::ffi::slice_mut(value, 1, "value")?;
                 out[0] = $crate::Slave::get_status(i, kind)? as $crate::ffi::Fmi2Status;
                 Ok($crate::Status::Ok)
             }
         }
         $crate::__fmi2_export_fn! { $slave;
-            fn fmi2GetRealStatus(kind: ::std::ffi::c_int, value: *mut f64) => GetRealStatus |i| {
+            fn fmi2GetRealStatus(kind: ::std::ffi::c_int, value: *mut f64) => GetRealStatus
+            log |l| {
+                l.arg("s", kind).outputs("value", || $crate::ffi::slice(value, 1, ""));
+            };
+            |i| {
                 let out = $crate::ffi::slice_mut(value, 1, "value")?;
                 out[0] = $crate::Slave::get_real_status(i, kind)?;
                 Ok($crate::Status::Ok)
             }
         }
         $crate::__fmi2_export_fn! { $slave;
-            fn fmi2GetIntegerStatus(kind: ::std::ffi::c_int, value: *mut ::std::ffi::c_int) => GetIntegerStatus |i| {
+            fn fmi2GetIntegerStatus(kind: ::std::ffi::c_int, value: *mut ::std::ffi::c_int) => GetIntegerStatus
+            log |l| {
+                l.arg("s", kind).outputs("value", || $crate::ffi::slice(value, 1, ""));
+            };
+            |i| {
                 let out = $crate::ffi::slice_mut(value, 1, "value")?;
                 out[0] = $crate::Slave::get_integer_status(i, kind)?;
                 Ok($crate::Status::Ok)
             }
         }
         $crate::__fmi2_export_fn! { $slave;
-            fn fmi2GetBooleanStatus(kind: ::std::ffi::c_int, value: *mut $crate::ffi::Fmi2Boolean) => GetBooleanStatus |i| {
+            fn fmi2GetBooleanStatus(kind: ::std::ffi::c_int, value: *mut $crate::ffi::Fmi2Boolean) => GetBooleanStatus
+            log |l| {
+                l.arg("s", kind).outputs("value", || $crate::ffi::slice(value, 1, ""));
+            };
+            |i| {
                 let out = $crate::ffi::slice_mut(value, 1, "value")?;
                 out[0] = $crate::Slave::get_boolean_status(i, kind)? as $crate::ffi::Fmi2Boolean;
                 Ok($crate::Status::Ok)
             }
         }
         $crate::__fmi2_export_fn! { $slave;
-            fn fmi2GetStringStatus(kind: ::std::ffi::c_int, value: *mut *const ::std::ffi::c_char) => GetStringStatus |i| {
+            fn fmi2GetStringStatus(kind: ::std::ffi::c_int, value: *mut *const ::std::ffi::c_char) => GetStringStatus
+            log |l| {
+                l.arg("s", kind);
+            };
+            |i| {
                 let out = $crate::ffi::slice_mut(value, 1, "value")?;
                 out[0] = $crate::Slave::get_string_status(i, kind)?;
                 Ok($crate::Status::Ok)

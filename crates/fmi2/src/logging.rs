@@ -2,6 +2,7 @@
 //! sink the messages go to.
 
 use crate::status::{error, FmiResult, Status};
+use std::fmt::{Debug, Write};
 
 /// The log categories an FMU declares (their descriptions are the FMU's).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -103,6 +104,119 @@ impl Categories {
     }
 }
 
+/// The logCalls message of one call: `fmi2GetReal(nvr=2, vr=[1, 2], value=[0.5, 3000.0]) ->
+/// fmi2OK`. Written after the call (so getters show what they returned), and only when the
+/// category is on: a call with logCalls off formats and allocates nothing.
+pub struct CallLog {
+    text: String,
+    args: usize,
+    succeeded: bool,
+}
+
+impl CallLog {
+    /// The message of the function `name`; `succeeded`: its outputs were written.
+    pub fn new(name: &str, succeeded: bool) -> CallLog {
+        CallLog {
+            text: format!("{name}("),
+            args: 0,
+            succeeded,
+        }
+    }
+
+    /// Whether the call wrote its outputs (only then are they read and shown).
+    pub fn succeeded(&self) -> bool {
+        self.succeeded
+    }
+
+    fn sep(&mut self, name: &str) {
+        if self.args > 0 {
+            self.text.push_str(", ");
+        }
+        self.args += 1;
+        self.text.push_str(name);
+        self.text.push('=');
+    }
+
+    /// `name=value` (numbers in Rust's shortest round-trip form).
+    pub fn arg(&mut self, name: &str, value: impl Debug) -> &mut CallLog {
+        self.sep(name);
+        let _ = write!(self.text, "{value:?}");
+        self
+    }
+
+    /// `name=[v1, v2]`, or `name=NULL` for an array the master passed as a null pointer.
+    pub fn values<T: Debug, E>(&mut self, name: &str, values: Result<&[T], E>) -> &mut CallLog {
+        self.sep(name);
+        match values {
+            Ok(v) => {
+                let _ = write!(self.text, "{v:?}");
+            }
+            Err(_) => self.text.push_str("NULL"),
+        }
+        self
+    }
+
+    /// An output array: its values when the call succeeded (`values` is only then evaluated),
+    /// else `-` (not written).
+    pub fn outputs<'a, T: Debug + 'a, E>(
+        &mut self,
+        name: &str,
+        values: impl FnOnce() -> Result<&'a [T], E>,
+    ) -> &mut CallLog {
+        if self.succeeded {
+            return self.values(name, values());
+        }
+        self.unwritten(name)
+    }
+
+    /// `name=-`: an output the failed call did not write.
+    pub fn unwritten(&mut self, name: &str) -> &mut CallLog {
+        self.sep(name);
+        self.text.push('-');
+        self
+    }
+
+    fn push_string(&mut self, s: Option<&str>) {
+        match s {
+            Some(s) => {
+                let _ = write!(self.text, "{s:?}");
+            }
+            None => self.text.push_str("NULL"),
+        }
+    }
+
+    /// `name="text"`, or `name=NULL`.
+    pub fn string(&mut self, name: &str, value: Option<&str>) -> &mut CallLog {
+        self.sep(name);
+        self.push_string(value);
+        self
+    }
+
+    /// `name=["a", NULL]`: strings, `NULL` for a null or non-UTF-8 one.
+    pub fn strings<E>(&mut self, name: &str, values: Result<&[Option<&str>], E>) -> &mut CallLog {
+        self.sep(name);
+        let Ok(v) = values else {
+            self.text.push_str("NULL");
+            return self;
+        };
+        self.text.push('[');
+        for (k, s) in v.iter().enumerate() {
+            if k > 0 {
+                self.text.push_str(", ");
+            }
+            self.push_string(*s);
+        }
+        self.text.push(']');
+        self
+    }
+
+    /// The message, ending with the status the call returns.
+    pub fn finish(mut self, status: Status) -> String {
+        let _ = write!(self.text, ") -> {}", status.name());
+        self.text
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -116,6 +230,36 @@ mod tests {
                 assert_ne!(a.name(), b.name());
             }
         }
+    }
+
+    #[test]
+    fn call_messages_show_arguments_and_status() {
+        let mut l = CallLog::new("fmi2GetReal", true);
+        l.arg("nvr", 2usize)
+            .values::<_, ()>("vr", Ok(&[1u32, 2][..]))
+            .outputs::<_, ()>("value", || Ok(&[0.5, 1e-7][..]));
+        assert_eq!(
+            l.finish(Status::Ok),
+            "fmi2GetReal(nvr=2, vr=[1, 2], value=[0.5, 1e-7]) -> fmi2OK"
+        );
+        let mut l = CallLog::new("fmi2GetReal", false);
+        l.values::<u32, _>("vr", Err(error("null")))
+            .outputs::<f64, ()>("value", || panic!("not read after a failure"));
+        assert_eq!(
+            l.finish(Status::Error),
+            "fmi2GetReal(vr=NULL, value=-) -> fmi2Error"
+        );
+        let mut l = CallLog::new("fmi2SetString", true);
+        l.strings::<()>("value", Ok(&[Some("a\"b"), None][..]))
+            .string("file", None);
+        assert_eq!(
+            l.finish(Status::Ok),
+            r#"fmi2SetString(value=["a\"b", NULL], file=NULL) -> fmi2OK"#
+        );
+        assert_eq!(
+            CallLog::new("fmi2Reset", true).finish(Status::Ok),
+            "fmi2Reset() -> fmi2OK"
+        );
     }
 
     #[test]

@@ -2,7 +2,7 @@
 //! where every call is checked against the state machine, guarded against panics and mapped to
 //! the status it returns ([`run`]).
 
-use crate::logging::{Categories, LogCategory, LogSink};
+use crate::logging::{CallLog, Categories, LogCategory, LogSink};
 use crate::state::{check, Call, State};
 use crate::status::{discard, error, FmiError, FmiResult, Status};
 use std::ffi::c_char;
@@ -41,10 +41,13 @@ impl Logger {
         }
     }
 
-    /// Log an API call (category logCalls).
-    pub fn log_call(&self, call: Call) {
+    /// Log an API call with its arguments (category logCalls): `args` writes them and is only
+    /// run when the category is on.
+    pub fn log_call(&self, name: &str, status: Status, args: impl FnOnce(&mut CallLog)) {
         if self.enabled(LogCategory::Calls) {
-            self.log(Status::Ok, LogCategory::Calls, call.name());
+            let mut l = CallLog::new(name, status <= Status::Warning);
+            args(&mut l);
+            self.log(Status::Ok, LogCategory::Calls, &l.finish(status));
         }
     }
 
@@ -179,15 +182,27 @@ pub fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
     }
 }
 
-/// Run one call on a slave, in one place for every function: log the call, check it against
-/// the state machine, run `f` behind a panic barrier, return its status; an error is logged
-/// with the function's name, a panic logs an internal error, moves the slave to the Fatal state
-/// and returns `Fatal`.
-pub fn run<S: Slave>(slave: &mut S, call: Call, f: impl FnOnce(&mut S) -> FmiResult) -> Status {
+/// Run one call on a slave, in one place for every function: check it against the state
+/// machine, run `f` behind a panic barrier, log the call with its arguments (`args`, category
+/// logCalls), return its status; an error is logged with the function's name, a panic logs an
+/// internal error, moves the slave to the Fatal state and returns `Fatal`.
+pub fn run<S: Slave>(
+    slave: &mut S,
+    call: Call,
+    args: impl FnOnce(&mut CallLog),
+    f: impl FnOnce(&mut S) -> FmiResult,
+) -> Status {
     let r = catch_unwind(AssertUnwindSafe(|| {
-        slave.logger().log_call(call);
         check(slave.state(), call)?;
         f(slave)
+    }));
+    let status = match &r {
+        Ok(Ok(s)) => *s,
+        Ok(Err(e)) => e.status,
+        Err(_) => Status::Fatal,
+    };
+    let _ = catch_unwind(AssertUnwindSafe(|| {
+        slave.logger().log_call(call.name(), status, args)
     }));
     match r {
         Ok(Ok(s)) => s,
@@ -426,13 +441,21 @@ mod tests {
     fn initialized(logging_on: bool) -> (Lag, Log) {
         let (mut l, log) = lag(logging_on);
         assert_eq!(
-            run(&mut l, Call::EnterInitializationMode, |s| s
-                .enter_initialization_mode()),
+            run(
+                &mut l,
+                Call::EnterInitializationMode,
+                |_| {},
+                |s| s.enter_initialization_mode()
+            ),
             Status::Ok
         );
         assert_eq!(
-            run(&mut l, Call::ExitInitializationMode, |s| s
-                .exit_initialization_mode()),
+            run(
+                &mut l,
+                Call::ExitInitializationMode,
+                |_| {},
+                |s| s.exit_initialization_mode()
+            ),
             Status::Ok
         );
         (l, log)
@@ -442,33 +465,41 @@ mod tests {
     fn steps_a_lag_through_the_generic_wrapper() {
         let (mut l, log) = initialized(true);
         assert_eq!(
-            run(&mut l, Call::SetReal, |s| s.set_real(&[1], &[1.0])),
+            run(&mut l, Call::SetReal, |_| {}, |s| s.set_real(&[1], &[1.0])),
             Status::Ok
         );
-        assert_eq!(run(&mut l, Call::DoStep, |s| s.do_step(0.0, T)), Status::Ok);
+        assert_eq!(
+            run(&mut l, Call::DoStep, |_| {}, |s| s.do_step(0.0, T)),
+            Status::Ok
+        );
         let mut y = [0.0];
         assert_eq!(
-            run(&mut l, Call::GetReal, |s| s.get_real(&[2], &mut y)),
+            run(&mut l, Call::GetReal, |_| {}, |s| s.get_real(&[2], &mut y)),
             Status::Ok
         );
         assert!((y[0] - (1.0 - (-1.0f64).exp())).abs() < 1e-15);
         // an FMU state restores the output
         let mut h = 0;
-        run(&mut l, Call::GetFmuState, |s| {
-            h = s.get_fmu_state(None)?;
-            Ok(Status::Ok)
-        });
-        run(&mut l, Call::DoStep, |s| s.do_step(T, T));
-        run(&mut l, Call::SetFmuState, |s| s.set_fmu_state(h));
+        run(
+            &mut l,
+            Call::GetFmuState,
+            |_| {},
+            |s| {
+                h = s.get_fmu_state(None)?;
+                Ok(Status::Ok)
+            },
+        );
+        run(&mut l, Call::DoStep, |_| {}, |s| s.do_step(T, T));
+        run(&mut l, Call::SetFmuState, |_| {}, |s| s.set_fmu_state(h));
         let mut y2 = [0.0];
-        run(&mut l, Call::GetReal, |s| s.get_real(&[2], &mut y2));
+        run(&mut l, Call::GetReal, |_| {}, |s| s.get_real(&[2], &mut y2));
         assert_eq!(y, y2);
-        // logCalls is on: every call was logged by its C name
+        // logCalls is on: every call was logged by its C name and status
         assert!(log
             .lock()
             .unwrap()
             .iter()
-            .any(|e| e.1 == "logCalls" && e.2 == "fmi2DoStep"));
+            .any(|e| e.1 == "logCalls" && e.2 == "fmi2DoStep() -> fmi2OK"));
     }
 
     #[test]
@@ -476,7 +507,7 @@ mod tests {
         let (mut l, log) = lag(false);
         // fmi2DoStep before initialization: refused, logged, no effect
         assert_eq!(
-            run(&mut l, Call::DoStep, |s| s.do_step(0.0, 0.1)),
+            run(&mut l, Call::DoStep, |_| {}, |s| s.do_step(0.0, 0.1)),
             Status::Error
         );
         assert_eq!(l.state(), State::Instantiated);
@@ -489,9 +520,12 @@ mod tests {
         );
         drop(log);
         let (mut l, _) = initialized(false);
-        assert_eq!(run(&mut l, Call::Terminate, |s| s.terminate()), Status::Ok);
         assert_eq!(
-            run(&mut l, Call::SetReal, |s| s.set_real(&[1], &[1.0])),
+            run(&mut l, Call::Terminate, |_| {}, |s| s.terminate()),
+            Status::Ok
+        );
+        assert_eq!(
+            run(&mut l, Call::SetReal, |_| {}, |s| s.set_real(&[1], &[1.0])),
             Status::Error
         );
     }
@@ -500,7 +534,7 @@ mod tests {
     fn a_set_on_an_output_is_refused() {
         let (mut l, log) = initialized(false);
         assert_eq!(
-            run(&mut l, Call::SetReal, |s| s.set_real(&[2], &[1.0])),
+            run(&mut l, Call::SetReal, |_| {}, |s| s.set_real(&[2], &[1.0])),
             Status::Error
         );
         let log = log.lock().unwrap();
@@ -514,9 +548,14 @@ mod tests {
     #[test]
     fn a_panic_becomes_fatal_and_only_free_remains() {
         let (mut l, log) = initialized(false);
-        run(&mut l, Call::SetReal, |s| s.set_real(&[1], &[f64::NAN]));
+        run(
+            &mut l,
+            Call::SetReal,
+            |_| {},
+            |s| s.set_real(&[1], &[f64::NAN]),
+        );
         assert_eq!(
-            run(&mut l, Call::DoStep, |s| s.do_step(0.0, 0.1)),
+            run(&mut l, Call::DoStep, |_| {}, |s| s.do_step(0.0, 0.1)),
             Status::Fatal
         );
         assert_eq!(l.state(), State::Fatal);
@@ -527,9 +566,12 @@ mod tests {
             .any(|(s, cat, msg)| *s == Status::Fatal
                 && cat == "logStatusFatal"
                 && msg.contains("fmi2DoStep: internal error (panic): the input is NaN")));
-        assert_eq!(run(&mut l, Call::Reset, |s| s.reset()), Status::Fatal);
         assert_eq!(
-            run(&mut l, Call::FreeInstance, |_| Ok(Status::Ok)),
+            run(&mut l, Call::Reset, |_| {}, |s| s.reset()),
+            Status::Fatal
+        );
+        assert_eq!(
+            run(&mut l, Call::FreeInstance, |_| {}, |_| Ok(Status::Ok)),
             Status::Ok
         );
     }

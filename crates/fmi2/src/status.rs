@@ -13,6 +13,18 @@ pub enum Status {
 }
 
 impl Status {
+    /// The C name (`fmi2OK`, ...), for messages.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Status::Ok => "fmi2OK",
+            Status::Warning => "fmi2Warning",
+            Status::Discard => "fmi2Discard",
+            Status::Error => "fmi2Error",
+            Status::Fatal => "fmi2Fatal",
+            Status::Pending => "fmi2Pending",
+        }
+    }
+
     /// The status of a C code; unknown codes are `Fatal`.
     pub fn from_code(c: i32) -> Status {
         match c {

@@ -39,10 +39,12 @@ mod tests {
         let c = Box::into_raw(Box::new(inst)) as Fmi2Component;
         // SAFETY: `c` is a live instance made above and used by this thread only.
         unsafe {
-            let s =
-                fmi2_cs::ffi::with_instance::<Instance>(c, Call::EnterInitializationMode, |_| {
-                    panic!("boom")
-                });
+            let s = fmi2_cs::ffi::with_instance::<Instance>(
+                c,
+                Call::EnterInitializationMode,
+                |_| {},
+                |_| panic!("boom"),
+            );
             assert_eq!(s, Status::Fatal as Fmi2Status);
             assert_eq!(fmi2EnterInitializationMode(c), Status::Fatal as Fmi2Status);
             fmi2FreeInstance(c);

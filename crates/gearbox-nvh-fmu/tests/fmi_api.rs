@@ -472,7 +472,7 @@ fn logging_categories_format_environment_and_instance_name() {
     let log = f.log.take();
     assert!(log
         .iter()
-        .any(|m| m.category == "logCalls" && m.text == "fmi2ExitInitializationMode"));
+        .any(|m| m.category == "logCalls" && m.text == "fmi2ExitInitializationMode() -> fmi2OK"));
     assert!(log
         .iter()
         .any(|m| m.text.contains("unknown log category \"logNonsense\"")));
