@@ -518,18 +518,20 @@ impl Instance {
 
     // ----- FMU state --------------------------------------------------------------------------
 
-    /// The versioned byte form of a snapshot (never raw memory): [`Instance::visit_dynamic`].
+    /// The versioned byte form of a snapshot (never raw memory): [`Instance::visit_dynamic`],
+    /// followed by a CRC-32 of everything before it (header included).
     fn serialize(&self, s: &Dynamic) -> Vec<u8> {
         let mut w = Writer::default();
         // Writing into a Vec cannot fail; the field list needs `&mut`, so it visits a copy.
         let _ = self.visit_dynamic(&mut s.clone(), &mut w);
-        w.buf
+        codec::seal(w.buf)
     }
 
     fn deserialize(&self, bytes: &[u8]) -> FmiResult<Dynamic> {
         let bad = |why: String| error(format!("serialized FMU state rejected: {why}"));
+        let payload = check_envelope(bytes).map_err(bad)?;
         let mut d = Self::initial(&self.base, &self.table)?;
-        let mut r = Reader::new(bytes);
+        let mut r = Reader::new(payload);
         self.visit_dynamic(&mut d, &mut r).map_err(bad)?;
         if !r.finished() {
             return Err(bad("trailing bytes".into()));
@@ -1081,7 +1083,24 @@ fn empty_descriptor() -> Descriptor {
 }
 
 const STATE_MAGIC: &[u8] = b"GNVH-FMUSTATE\0";
-const STATE_VERSION: u32 = 4;
+/// 5: the state ends with a CRC-32 of the bytes before it.
+const STATE_VERSION: u32 = 5;
+
+/// The payload of a serialized FMU state, checked before any field is read: the tag and the
+/// format version first (so a foreign or older state is named as such), then the checksum, so
+/// a corrupted state is refused as corrupted rather than by whatever field it happens to break.
+fn check_envelope(bytes: &[u8]) -> Result<&[u8], String> {
+    let mut r = Reader::new(bytes);
+    codec::tag(&mut r, STATE_MAGIC, "a GearboxNVH FMU state")?;
+    let mut version = 0u32;
+    version.visit(&mut r)?;
+    if version != STATE_VERSION {
+        return Err(format!(
+            "format version {version}, this FMU reads version {STATE_VERSION}"
+        ));
+    }
+    codec::unseal(bytes)
+}
 
 #[cfg(test)]
 mod tests {

@@ -225,6 +225,58 @@ pub fn from_bytes<T: Codec>(value: &mut T, bytes: &[u8]) -> Result<(), String> {
     Ok(())
 }
 
+/// The CRC-32 table (IEEE 802.3, reflected polynomial 0xEDB88320), built at compile time.
+const CRC_TABLE: [u32; 256] = {
+    let mut t = [0u32; 256];
+    let mut i = 0;
+    while i < 256 {
+        let mut c = i as u32;
+        let mut k = 0;
+        while k < 8 {
+            c = if c & 1 != 0 {
+                0xEDB8_8320 ^ (c >> 1)
+            } else {
+                c >> 1
+            };
+            k += 1;
+        }
+        t[i] = c;
+        i += 1;
+    }
+    t
+};
+
+/// CRC-32 (IEEE) of `bytes`: the integrity check of saved states. It detects every single-bit
+/// error, every odd number of flipped bits and every burst of up to 32 bits.
+pub fn crc32(bytes: &[u8]) -> u32 {
+    !bytes.iter().fold(!0u32, |c, &b| {
+        CRC_TABLE[((c ^ u32::from(b)) & 0xFF) as usize] ^ (c >> 8)
+    })
+}
+
+/// `payload` followed by its CRC-32 (little-endian).
+pub fn seal(mut payload: Vec<u8>) -> Vec<u8> {
+    let crc = crc32(&payload);
+    payload.extend_from_slice(&crc.to_le_bytes());
+    payload
+}
+
+/// The payload of bytes written by [`seal`], refused when the checksum does not match.
+pub fn unseal(bytes: &[u8]) -> Result<&[u8], String> {
+    let Some(split) = bytes.len().checked_sub(4) else {
+        return Err(format!("{} bytes cannot hold a checksum", bytes.len()));
+    };
+    let (payload, tail) = bytes.split_at(split);
+    let stored = u32::from_le_bytes([tail[0], tail[1], tail[2], tail[3]]);
+    let computed = crc32(payload);
+    if stored != computed {
+        return Err(format!(
+            "checksum mismatch (CRC-32 stored {stored:#010x}, computed {computed:#010x}): the bytes were changed or truncated after they were written"
+        ));
+    }
+    Ok(payload)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -293,5 +345,26 @@ mod tests {
         let e = fixed(&mut Reader::new(&three), &mut xs, "state vector").unwrap_err();
         assert!(e.contains("3 values stored, this model has 2"), "{e}");
         assert!(tag(&mut Reader::new(b"GNVX"), b"GNVH", "a state").is_err());
+    }
+
+    #[test]
+    fn crc32_is_the_ieee_checksum() {
+        // the standard check value of CRC-32/ISO-HDLC
+        assert_eq!(crc32(b"123456789"), 0xCBF4_3926);
+        assert_eq!(crc32(b""), 0);
+    }
+
+    #[test]
+    fn sealed_bytes_refuse_every_single_bit_flip() {
+        let sealed = seal(to_bytes(&mut Sample::default()));
+        assert_eq!(unseal(&sealed).unwrap().len(), sealed.len() - 4);
+        for bit in 0..sealed.len() * 8 {
+            let mut b = sealed.clone();
+            b[bit / 8] ^= 1 << (bit % 8);
+            let e = unseal(&b).unwrap_err();
+            assert!(e.starts_with("checksum mismatch"), "{e}");
+        }
+        assert!(unseal(&sealed[..3]).is_err());
+        assert!(unseal(&sealed[..sealed.len() - 1]).is_err());
     }
 }
