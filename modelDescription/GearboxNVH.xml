@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="GearboxNVH" guid="{6bcaad13-a0ad-807d-b486-b2436399e761}" description="Seed paper benchmark (section 9, table 10): pinion, gear, housing seat and radiating panel on the line of action." author="GearboxNVH" version="0.1.0" license="MIT OR Apache-2.0" generationTool="GearboxNVH 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="GearboxNVH" guid="{7a40e567-b196-5b85-cae0-3a7092889c7d}" description="Seed paper benchmark (section 9, table 10): pinion, gear, housing seat and radiating panel on the line of action." author="GearboxNVH" version="0.1.0" license="MIT OR Apache-2.0" generationTool="GearboxNVH 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="GearboxNVH" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rpm">
@@ -114,6 +114,9 @@
     <SimpleType name="ExcitationSource" description="-1 automatic, 0 Fourier series, 1 descriptor table, 2 streamed inputs">
       <Integer min="-1" max="2"/>
     </SimpleType>
+    <SimpleType name="StiffnessSource" description="0 internal mesh stiffness, 1 the streamed input km_ext">
+      <Integer min="0" max="1"/>
+    </SimpleType>
   </TypeDefinitions>
   <LogCategories>
     <Category name="logEvents" description="contact events (mesh flank changes) found during a communication step"/>
@@ -184,7 +187,7 @@
       <Real declaredType="TranslationalStiffness" unit="N/m" start="1.2e9"/>
     </ScalarVariable>
     <ScalarVariable name="gr_km_source" valueReference="20" description="mesh stiffness source in the transient: 0 internal, 1 the streamed input km_ext" causality="parameter" variability="fixed" initial="exact">
-      <Real declaredType="Ratio" unit="1" start="0.0"/>
+      <Integer declaredType="StiffnessSource" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="gr_c_mesh" valueReference="21" description="mesh damping c_m" causality="parameter" variability="fixed" initial="exact">
       <Real declaredType="TranslationalDamping" unit="N.s/m" start="3436.8"/>

@@ -371,6 +371,21 @@ impl Instance {
         }
     }
 
+    /// The error of a set of another type than a switch's (fmi2SetReal of `gr_km_source`): it
+    /// names the value and the allowed set, so a Real master sees what to send instead.
+    fn wrong_type_for_switch(&self, vr: u32, ty: VarType, v: f64) -> Option<FmiError> {
+        let var = self.table.get(vr)?;
+        let t = var.declared_type.filter(|_| var.ty != ty)?;
+        Some(error(format!(
+            "{} (value reference {vr}) is an {} switch, not {}: value {v} refused; allowed values: {} (set with fmi2Set{})",
+            var.name,
+            var.ty.as_str(),
+            ty.as_str(),
+            allowed_set(t),
+            var.ty.as_str()
+        )))
+    }
+
     /// A fixed parameter (variable `i`) can only be written before initialization ends.
     fn check_fixed_writable(&self, i: usize) -> FmiResult<()> {
         if matches!(
@@ -405,6 +420,14 @@ impl Instance {
                 let below = var.min.is_some_and(|m| v < m);
                 let above = var.max.is_some_and(|m| v > m);
                 let fractional = var.ty == VarType::Integer && v.fract() != 0.0;
+                if let (true, Some(t)) = (below || above || fractional, var.declared_type) {
+                    return Err(error(format!(
+                        "{} (value reference {}): value {v} is not allowed; allowed values: {}",
+                        var.name,
+                        var.vr,
+                        allowed_set(t)
+                    )));
+                }
                 if below || above || fractional {
                     return Err(error(format!(
                         "{} (value reference {}): value {v} outside [{}, {}]{}",
@@ -449,7 +472,9 @@ impl Instance {
     /// Set several values: all are checked first, then all are written (no partial effect).
     fn set_values(&mut self, vr: &[u32], ty: VarType, value: impl Fn(usize) -> f64) -> FmiResult {
         for (k, &r) in vr.iter().enumerate() {
-            let i = self.var(r, ty)?;
+            let i = self
+                .var(r, ty)
+                .map_err(|e| self.wrong_type_for_switch(r, ty, value(k)).unwrap_or(e))?;
             self.check_write(i, value(k))?;
         }
         for (k, &r) in vr.iter().enumerate() {
@@ -1016,6 +1041,17 @@ impl Slave for Instance {
             }
         }
     }
+}
+
+/// `0, 1 (0 internal mesh stiffness, 1 the streamed input km_ext)`: the codes of a switch and
+/// what they mean.
+fn allowed_set(t: &fmi2_cs::IntegerType) -> String {
+    let hi = t.max.unwrap_or(t.min);
+    format!(
+        "{} ({})",
+        params::allowed_codes(f64::from(t.min), f64::from(hi)),
+        t.description
+    )
 }
 
 /// A descriptor as an FMU state stores it: what it was read from, and the table.

@@ -60,12 +60,28 @@ pub const EXCITATION_SOURCE: IntegerType = IntegerType {
     min: -1,
     max: Some(2),
 };
-pub const INTEGER_TYPES: [&IntegerType; 4] = [
+pub const STIFFNESS_SOURCE: IntegerType = IntegerType {
+    name: "StiffnessSource",
+    description: "0 internal mesh stiffness, 1 the streamed input km_ext",
+    min: 0,
+    max: Some(1),
+};
+pub const INTEGER_TYPES: [&IntegerType; 5] = [
     &CONTACT_STATE,
     &EVENT_COUNT,
     &SOLVER_METHOD,
     &EXCITATION_SOURCE,
+    &STIFFNESS_SOURCE,
 ];
+
+/// The declared type of a parameter that selects a mode.
+fn switch_type(t: Target) -> Option<&'static IntegerType> {
+    match t {
+        Target::SolverMethod => Some(&SOLVER_METHOD),
+        Target::Mesh(_, params::MeshField::KmSource) => Some(&STIFFNESS_SOURCE),
+        _ => None,
+    }
+}
 
 /// Values of `<mesh>_excitation_source`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -170,7 +186,7 @@ impl VariableTable {
                 min: p.min,
                 max: p.max,
                 positive: p.positive,
-                declared_type: (p.target == Target::SolverMethod).then_some(&SOLVER_METHOD),
+                declared_type: switch_type(p.target),
                 binding: Binding::Param(p.target),
             });
         }
@@ -362,6 +378,12 @@ mod tests {
         );
         assert_eq!(m.declared_type, Some(&SOLVER_METHOD));
         assert_eq!((m.min, m.max), (Some(0.0), Some(2.0)));
+        let k = by(&t, "gr_km_source");
+        assert_eq!(
+            (k.ty, k.declared_type),
+            (VarType::Integer, Some(&STIFFNESS_SOURCE))
+        );
+        assert_eq!((k.min, k.max), (Some(0.0), Some(1.0)));
         let e = by(&t, "gr_excitation_source");
         assert_eq!(e.declared_type, Some(&EXCITATION_SOURCE));
         assert_eq!((e.min, e.max), (Some(-1.0), Some(2.0)));

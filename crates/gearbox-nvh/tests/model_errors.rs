@@ -234,3 +234,80 @@ fn all_problems_are_reported_at_once() {
     let err = refused(&v);
     assert!(err.field_errors().len() >= 3, "{err}");
 }
+
+#[test]
+fn a_non_physical_magnitude_is_named_not_taken_for_a_rigid_body_mode() {
+    for (coord, mass) in [(3, 1e300), (0, 1e-300), (1, 1e12)] {
+        let mut v = benchmark_value();
+        v["coordinates"][coord]["mass"] = mass.into();
+        let err = refused(&v);
+        let path = format!("coordinates[{coord}].mass");
+        assert_field(&err, &path, "outside the physical range [1e-9, 1e9] kg");
+        assert!(!err.to_string().contains("rigid-body"), "{err}");
+    }
+    let mut v = benchmark_value();
+    v["springs"][2]["stiffness"] = 1e300.into();
+    assert_field(
+        &refused(&v),
+        "springs[2].stiffness",
+        "outside the physical range",
+    );
+    let mut v = benchmark_value();
+    v["meshes"][0]["k_mean"] = 1e200.into();
+    assert_field(
+        &refused(&v),
+        "meshes[0].k_mean",
+        "outside the physical range",
+    );
+}
+
+#[test]
+fn ill_conditioned_matrices_are_named_with_the_extreme_coordinates() {
+    // every value in range, but the pinion's k/m is 7e10 times the panel's
+    let mut v = benchmark_value();
+    v["coordinates"][0]["mass"] = 1e-9.into();
+    let err = refused(&v);
+    assert_field(&err, "coordinates", "ill-conditioned");
+    let text = err.to_string();
+    assert!(
+        text.contains("from hsg_panel")
+            && text.contains("to gr_pinion (stiffness 1.5e9, mass 1e-9"),
+        "{text}"
+    );
+    assert!(!text.contains("rigid-body"), "{text}");
+}
+
+#[test]
+fn with_parameter_refuses_switch_codes_and_magnitudes_with_the_reason() {
+    let m = Model::benchmark();
+    for v in [0.5, 1.5, -3.0, 2.0] {
+        let err = m.with_parameter("gr_km_source", v).unwrap_err().to_string();
+        assert!(
+            err.contains(&format!(
+                "gr_km_source = {v} is not allowed: the allowed values are 0, 1"
+            )),
+            "{err}"
+        );
+    }
+    assert_eq!(
+        m.with_parameter("gr_km_source", 1.0)
+            .unwrap()
+            .parameter("gr_km_source"),
+        Some(1.0)
+    );
+    let err = m.with_parameter("sol_method", 1.5).unwrap_err().to_string();
+    assert!(err.contains("the allowed values are 0, 1, 2"), "{err}");
+    let err = m.with_parameter("sol_rtol", 0.0).unwrap_err().to_string();
+    assert!(
+        err.contains("sol_rtol = 0 must be greater than zero"),
+        "{err}"
+    );
+    let err = m
+        .with_parameter("hsg_panel_mass", 1e300)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("physical range") && !err.contains("rigid-body"),
+        "{err}"
+    );
+}

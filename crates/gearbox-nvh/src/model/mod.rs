@@ -59,6 +59,10 @@ impl Model {
         if errors.is_empty() {
             let (structure, problems) = Structure::assemble_checked(&spec);
             errors.extend(problems);
+            // An ill-conditioned pair of matrices makes soft modes look rigid: say so first.
+            if errors.is_empty() {
+                errors.extend(ill_conditioned(&structure));
+            }
             if errors.is_empty() {
                 errors.extend(rigid_body_modes(&structure));
             }
@@ -88,6 +92,10 @@ impl Model {
         let param = params::find(&self.spec, name).ok_or_else(|| ModelError::Invalid {
             source: self.spec.name.clone(),
             errors: vec![FieldError::new(name, "no such parameter in this model")],
+        })?;
+        params::check(&param, value).map_err(|e| ModelError::Invalid {
+            source: self.spec.name.clone(),
+            errors: vec![FieldError::new(name, e)],
         })?;
         let mut spec = self.spec.clone();
         params::set(&mut spec, param.target, value);
@@ -144,6 +152,49 @@ fn strip_position(msg: &str) -> String {
         Some(i) => msg[..i].to_string(),
         None => msg.to_string(),
     }
+}
+
+/// Largest spread of the diagonal stiffness-to-mass ratios (squared frequency scales) that the
+/// rigid-body check below resolves: it calls an eigenvalue rigid below 1e-10 of the largest.
+const RATIO_SPREAD_MAX: f64 = 1e10;
+
+/// The matrices are ill-conditioned when the diagonal ratios `k_ii/m_ii` of the coordinates
+/// that have a stiffness span more than [`RATIO_SPREAD_MAX`]: the softest and the stiffest
+/// coordinate are named with their values.
+fn ill_conditioned(s: &Structure) -> Vec<FieldError> {
+    let k = s.k_total();
+    let ratios: Vec<(usize, f64)> = (0..s.dof())
+        .filter(|&j| k[(j, j)] > 0.0 && s.m[(j, j)] > 0.0)
+        .map(|j| (j, k[(j, j)] / s.m[(j, j)]))
+        .collect();
+    let by = |a: &&(usize, f64), b: &&(usize, f64)| a.1.total_cmp(&b.1);
+    let (Some(lo), Some(hi)) = (ratios.iter().min_by(by), ratios.iter().max_by(by)) else {
+        return Vec::new();
+    };
+    if hi.1 <= RATIO_SPREAD_MAX * lo.1 {
+        return Vec::new();
+    }
+    let describe = |&(j, r): &(usize, f64)| {
+        let mass = match s.kinds[j] {
+            format::CoordinateKind::Translational => "mass",
+            format::CoordinateKind::Rotational => "inertia",
+        };
+        format!(
+            "{} (stiffness {:e}, {mass} {:e}, ratio {r:e})",
+            s.names[j],
+            k[(j, j)],
+            s.m[(j, j)]
+        )
+    };
+    vec![FieldError::new(
+        "coordinates",
+        format!(
+            "the stiffness and mass matrices are ill-conditioned: the diagonal stiffness/mass ratios span {:e} (beyond {RATIO_SPREAD_MAX:e}), from {} to {}; a value of one of them is out of proportion",
+            hi.1 / lo.1,
+            describe(lo),
+            describe(hi)
+        ),
+    )]
 }
 
 /// Rigid-body modes of the linearised stiffness (meshes at their mean stiffness): each one is

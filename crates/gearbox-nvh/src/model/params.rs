@@ -305,12 +305,16 @@ fn mesh_parameters(out: &mut Vec<Parameter>, i: usize, m: &Mesh) {
         "mean mesh stiffness k_bar".into(),
         t(MeshField::KMean),
     ));
-    out.push(p(
-        format!("{n}_km_source"),
-        "1",
-        "mesh stiffness source in the transient: 0 internal, 1 the streamed input km_ext".into(),
-        t(MeshField::KmSource),
-    ));
+    out.push(
+        p(
+            format!("{n}_km_source"),
+            "1",
+            "mesh stiffness source in the transient: 0 internal, 1 the streamed input km_ext"
+                .into(),
+            t(MeshField::KmSource),
+        )
+        .integer(0, 1),
+    );
     out.push(p(
         format!("{n}_c_mesh"),
         "N.s/m",
@@ -396,6 +400,36 @@ fn bearing_parameters(out: &mut Vec<Parameter>, i: usize, b: &Bearing) {
     ));
 }
 
+/// Check a value for a parameter before [`set`] writes it: finite, and for a choice (an Integer
+/// parameter) one of its codes; the message names the parameter, the value and what is allowed.
+pub fn check(p: &Parameter, v: f64) -> Result<(), String> {
+    if !v.is_finite() {
+        return Err(format!("{} = {v} is not a finite number", p.name));
+    }
+    if p.kind == ValueKind::Integer {
+        let (lo, hi) = (p.min.unwrap_or(v), p.max.unwrap_or(v));
+        if v.fract() != 0.0 || v < lo || v > hi {
+            return Err(format!(
+                "{} = {v} is not allowed: the allowed values are {} ({})",
+                p.name,
+                allowed_codes(lo, hi),
+                p.description
+            ));
+        }
+    }
+    if p.positive && v <= 0.0 {
+        return Err(format!("{} = {v} must be greater than zero", p.name));
+    }
+    Ok(())
+}
+
+/// `0, 1, 2`: the codes of a choice from `lo` to `hi`.
+pub fn allowed_codes(lo: f64, hi: f64) -> String {
+    let (lo, hi) = (lo as i64, hi as i64);
+    let codes: Vec<String> = (lo..=hi).map(|c| c.to_string()).collect();
+    codes.join(", ")
+}
+
 /// Find a parameter by name.
 pub fn find(model: &ModelFile, name: &str) -> Option<Parameter> {
     parameters(model).into_iter().find(|p| p.name == name)
@@ -457,7 +491,8 @@ fn get_mesh(m: &Mesh, f: MeshField, beta: f64) -> f64 {
     }
 }
 
-/// Write a parameter's value. The caller re-validates when the value comes from a user.
+/// Write a parameter's value. A value from a user is checked first ([`check`]), and the
+/// model re-validated.
 pub fn set(model: &mut ModelFile, target: Target, v: f64) {
     match target {
         Target::Mass(i) => model.coordinates[i].mass = Some(v),
@@ -480,7 +515,7 @@ pub fn set(model: &mut ModelFile, target: Target, v: f64) {
         Target::MeshLoad => model.operating.mesh_load = v,
         Target::DriveTorque => model.operating.drive_torque = v,
         Target::LoadTorque => model.operating.load_torque = v,
-        // Any value other than 1 or 2 selects the default explicit method.
+        // Codes were checked (`check`); only an unchecked caller gets the default method.
         Target::SolverMethod => {
             model.solver.method = [1.0, 2.0]
                 .contains(&v)

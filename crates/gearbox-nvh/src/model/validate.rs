@@ -11,6 +11,14 @@ pub const PREFIXES: [&str; 10] = [
     "geo", "mat", "op", "gr", "brg", "hsg", "ac", "sol", "sh", "pg",
 ];
 
+/// Magnitudes beyond which a value is no physical gearbox quantity (SI units): generous bounds,
+/// from a watch gear to a wind-turbine rotor. Beyond them the matrices lose the precision the
+/// solvers and the rigid-body check need, so such a value is refused for what it is.
+pub const MASS_RANGE: (f64, f64) = (1e-9, 1e9);
+pub const INERTIA_RANGE: (f64, f64) = (1e-15, 1e12);
+/// Largest stiffness of a spring, bearing or mesh (N/m, N.m/rad).
+pub const STIFFNESS_MAX: f64 = 1e16;
+
 struct Checker {
     errors: Vec<FieldError>,
 }
@@ -32,6 +40,16 @@ impl Checker {
     fn positive(&mut self, path: &str, v: f64) {
         if self.finite(path, v) && v <= 0.0 {
             self.fail(path, format!("must be greater than zero, got {v}"));
+        }
+    }
+
+    /// A finite value must lie in the physical range `[lo, hi]` of `unit`.
+    fn physical(&mut self, path: &str, v: f64, (lo, hi): (f64, f64), unit: &str) {
+        if v.is_finite() && v > 0.0 && !(lo..=hi).contains(&v) {
+            self.fail(
+                path,
+                format!("{v:e} {unit} is outside the physical range [{lo:e}, {hi:e}] {unit} (a non-physical magnitude would leave the matrices ill-conditioned)"),
+            );
         }
     }
 
@@ -80,6 +98,17 @@ pub fn check(model: &ModelFile) -> Vec<FieldError> {
         c.element_name(&format!("{p}.name"), &s.name, &PREFIXES);
         check_link(&mut c, &p, &s.from, &s.to, &coords);
         c.non_negative(&format!("{p}.stiffness"), s.stiffness);
+        let unit = if coords.get(&s.from) == Some(&CoordinateKind::Rotational) {
+            "N.m/rad"
+        } else {
+            "N/m"
+        };
+        c.physical(
+            &format!("{p}.stiffness"),
+            s.stiffness,
+            (0.0, STIFFNESS_MAX),
+            unit,
+        );
     }
     for (i, d) in model.dampers.iter().enumerate() {
         let p = format!("dampers[{i}]");
@@ -137,8 +166,15 @@ fn check_coordinates(c: &mut Checker, model: &ModelFile) -> HashMap<String, Coor
             CoordinateKind::Translational => ("mass", "inertia", q.mass, q.inertia),
             CoordinateKind::Rotational => ("inertia", "mass", q.inertia, q.mass),
         };
+        let (range, unit) = match q.kind {
+            CoordinateKind::Translational => (MASS_RANGE, "kg"),
+            CoordinateKind::Rotational => (INERTIA_RANGE, "kg.m2"),
+        };
         match value {
-            Some(v) => c.positive(&format!("{p}.{needed}"), v),
+            Some(v) => {
+                c.positive(&format!("{p}.{needed}"), v);
+                c.physical(&format!("{p}.{needed}"), v, range, unit);
+            }
             None => c.fail(
                 format!("{p}.{needed}"),
                 format!("missing: a {:?} coordinate needs `{needed}`", q.kind).to_lowercase(),
@@ -290,6 +326,12 @@ fn check_mesh(c: &mut Checker, p: &str, m: &Mesh, coords: &HashMap<String, Coord
         }
     }
     c.positive(&format!("{p}.k_mean"), m.k_mean);
+    c.physical(
+        &format!("{p}.k_mean"),
+        m.k_mean,
+        (0.0, STIFFNESS_MAX),
+        "N/m",
+    );
     if let Some(d) = m.damping {
         c.non_negative(&format!("{p}.damping"), d);
     }
@@ -502,6 +544,12 @@ fn check_bearing(c: &mut Checker, p: &str, b: &Bearing, coords: &HashMap<String,
     }
     check_link(c, p, &b.from, &b.to, coords);
     c.non_negative(&format!("{p}.stiffness"), b.stiffness);
+    c.physical(
+        &format!("{p}.stiffness"),
+        b.stiffness,
+        (0.0, STIFFNESS_MAX),
+        "N/m^n",
+    );
     c.non_negative(&format!("{p}.damping"), b.damping);
     c.non_negative(&format!("{p}.clearance"), b.clearance);
     let n = b.exponent;
