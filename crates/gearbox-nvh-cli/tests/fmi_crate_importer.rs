@@ -1,6 +1,8 @@
 //! The Rust `fmi` crate (jondo2010/rust-fmi) as an independent importer: it unzips the packaged
 //! FMU, parses the modelDescription with its own schema, loads the library and runs it.
-//! The results equal the library's own transient on the same communication grid.
+//! The results equal the library's own transient on the same communication grid, for an FMU
+//! packaged from this build and for the shipped artifact target/fmu/GearboxNVH.fmu
+//! (ci/build-fmu.sh; skipped with a message when it is missing, except when `CI=true`).
 
 mod common;
 
@@ -11,18 +13,22 @@ use gearbox_nvh::model::Model;
 use gearbox_nvh::transient::Simulator;
 use gearbox_nvh_fmu::variables::{Binding, VarType};
 use gearbox_nvh_fmu::VariableTable;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
+fn root() -> PathBuf {
+    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
+}
+
+/// The benchmark packaged with the cdylib of this build.
 fn fmu_path() -> PathBuf {
-    let dir = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
-        .join("target/test-fmu/fmi-crate");
+    let dir = root().join("target/test-fmu/fmi-crate");
     std::fs::create_dir_all(&dir).unwrap();
     common::benchmark_fmu(&dir)
 }
 
-/// Run the FMU in the `fmi` crate at `rpm`; Real outputs after every step of `h`.
-fn run_fmu(rpm: f64, h: f64, steps: usize) -> (Vec<String>, Vec<Vec<f64>>) {
-    let import: Fmi2Import = fmi::import::from_path(fmu_path()).expect("import the FMU");
+/// Run the FMU `fmu` in the `fmi` crate at `rpm`; Real outputs after every step of `h`.
+fn run_fmu(fmu: &Path, rpm: f64, h: f64, steps: usize) -> (Vec<String>, Vec<Vec<f64>>) {
+    let import: Fmi2Import = fmi::import::from_path(fmu).expect("import the FMU");
     let md = import.model_description();
     assert_eq!(md.fmi_version, "2.0");
     let table = VariableTable::new(&Model::benchmark());
@@ -56,10 +62,10 @@ fn run_fmu(rpm: f64, h: f64, steps: usize) -> (Vec<String>, Vec<Vec<f64>>) {
     (outs.iter().map(|v| v.name.clone()).collect(), rows)
 }
 
-#[test]
-fn fmi_crate_runs_the_fmu_like_the_library_transient() {
+/// The FMU `fmu` gives the library's transient bit for bit.
+fn runs_like_the_library_transient(fmu: &Path) {
     let (h, steps) = (1e-4, 300);
-    let (names, rows) = run_fmu(3000.0, h, steps);
+    let (names, rows) = run_fmu(fmu, 3000.0, h, steps);
     let model = Model::benchmark();
     let specs = Simulator::output_specs(&model);
     let idx: Vec<usize> = names
@@ -89,11 +95,11 @@ fn fmi_crate_runs_the_fmu_like_the_library_transient() {
     }
 }
 
-#[test]
-fn fmi_crate_reproduces_the_steady_panel_amplitude_at_3000_rpm() {
+/// The FMU `fmu` settles to the benchmark's panel amplitude at 3000 rpm.
+fn reproduces_the_steady_panel_amplitude_at_3000_rpm(fmu: &Path) {
     let h = 1e-5;
     let steps = 30_000;
-    let (names, rows) = run_fmu(3000.0, h, steps);
+    let (names, rows) = run_fmu(fmu, 3000.0, h, steps);
     let k = names.iter().position(|n| n == "hsg_panel_u").unwrap();
     let f = 23.0 * 3000.0 / 60.0;
     // least-squares amplitude over the last 100 mesh periods
@@ -115,4 +121,28 @@ fn fmi_crate_reproduces_the_steady_panel_amplitude_at_3000_rpm() {
     let b = (sys * scc - syc * scs) / det;
     let amp = a.hypot(b);
     assert!((amp / 1.3914e-7 - 1.0).abs() < 5e-4, "amplitude {amp:e}");
+}
+
+#[test]
+fn fmi_crate_runs_the_fmu_like_the_library_transient() {
+    runs_like_the_library_transient(&fmu_path());
+}
+
+#[test]
+fn fmi_crate_reproduces_the_steady_panel_amplitude_at_3000_rpm() {
+    reproduces_the_steady_panel_amplitude_at_3000_rpm(&fmu_path());
+}
+
+#[test]
+fn fmi_crate_runs_the_shipped_fmu_like_the_library_transient() {
+    if let Some(fmu) = test_support::cli::shipped_fmu(&root()) {
+        runs_like_the_library_transient(&fmu);
+    }
+}
+
+#[test]
+fn fmi_crate_reproduces_the_steady_panel_amplitude_on_the_shipped_fmu() {
+    if let Some(fmu) = test_support::cli::shipped_fmu(&root()) {
+        reproduces_the_steady_panel_amplitude_at_3000_rpm(&fmu);
+    }
 }

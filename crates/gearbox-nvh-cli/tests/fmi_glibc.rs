@@ -16,18 +16,10 @@ fn version(v: &str) -> Vec<u32> {
 
 #[test]
 fn packaged_library_needs_at_most_glibc_2_17() {
-    let fmu = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
-        .join("target/fmu/GearboxNVH.fmu");
-    if !fmu.is_file() {
-        assert_ne!(
-            std::env::var("CI").as_deref(),
-            Ok("true"),
-            "{} missing: CI must run ci/build-fmu.sh",
-            fmu.display()
-        );
-        eprintln!("SKIPPED: {} missing (run ci/build-fmu.sh)", fmu.display());
+    let root = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."));
+    let Some(fmu) = test_support::cli::shipped_fmu(&root) else {
         return;
-    }
+    };
     let mut zip = zip::ZipArchive::new(std::fs::File::open(&fmu).unwrap()).unwrap();
     let mut so = Vec::new();
     zip.by_name("binaries/linux64/GearboxNVH.so")

@@ -1,9 +1,11 @@
 //! Runs the Python master tests (tests/python, pytest) against a freshly packaged FMU: fmpy
 //! (validate, simulate with inputs, agreement with the library's transient), libcosimpy and
-//! fmu-manipulation-toolbox's `fmutool -check`.
+//! fmu-manipulation-toolbox's `fmutool -check`; and the fmpy, libcosim and fmutool tests again
+//! on the shipped artifact target/fmu/GearboxNVH.fmu (ci/build-fmu.sh).
 //!
-//! Needs the virtual environment of ci/setup-python.sh at `.venv/`. Without it the test is
-//! skipped with a message, except when `CI=true`, where it fails.
+//! Needs the virtual environment of ci/setup-python.sh at `.venv/` (and the shipped FMU for the
+//! last test). Without them the tests are skipped with a message, except when `CI=true`, where
+//! they fail.
 
 mod common;
 
@@ -124,36 +126,50 @@ fn ltca_stream_csv(dir: &Path) -> PathBuf {
     path
 }
 
+/// Run pytest with `args` on `fmu` (GNVH_FMU) and the library reference (GNVH_REF_CSV), with
+/// the other inputs in `env`.
+fn run_pytest(fmu: &Path, dir: &Path, args: &[&str], env: &[(&str, &std::ffi::OsStr)]) -> bool {
+    let Some(py) = python() else { return true };
+    let csv = reference_csv(dir);
+    Command::new(py)
+        .args(["-m", "pytest", "-q", "-p", "no:cacheprovider"])
+        .args(args)
+        .env("GNVH_FMU", fmu)
+        .env("GNVH_REF_CSV", &csv)
+        .env("GNVH_CLI", env!("CARGO_BIN_EXE_gearbox-nvh"))
+        .env("GNVH_LIBRARY", fmi_common::library_path())
+        .envs(env.iter().copied())
+        .status()
+        .expect("run pytest")
+        .success()
+}
+
 fn pytest(marker: &str) {
-    let Some(py) = python() else { return };
+    if python().is_none() {
+        return;
+    }
     let dir = root()
         .join("target/test-fmu")
         .join(marker.replace(' ', "_"));
     std::fs::create_dir_all(&dir).unwrap();
     // the benchmark from the cdylib of this build
     let fmu = common::benchmark_fmu(&dir);
-    let csv = reference_csv(&dir);
     let variant = variant_fmu(&dir);
     let ltca = ltca_fmu(&dir);
     let stream = ltca_stream_csv(&dir);
     let cc = dir.join("cross-check");
     let _ = std::fs::remove_dir_all(&cc);
     gearbox_nvh_cli::crosscheck::export(&cc, &fmi_common::library_path()).unwrap();
-    let status = Command::new(py)
-        .args(["-m", "pytest", "-q", "-p", "no:cacheprovider", "-m", marker])
-        .arg(root().join("tests/python"))
-        .env("GNVH_FMU", &fmu)
-        .env("GNVH_REF_CSV", &csv)
-        .env("GNVH_CROSS_CHECK", &cc)
-        .env("GNVH_VARIANT_FMU", &variant)
-        .env("GNVH_LTCA_FMU", &ltca)
-        .env("GNVH_LTCA_STREAM_CSV", &stream)
-        .env("GNVH_SAMPLE_DESCRIPTOR", SAMPLE)
-        .env("GNVH_CLI", env!("CARGO_BIN_EXE_gearbox-nvh"))
-        .env("GNVH_LIBRARY", fmi_common::library_path())
-        .status()
-        .expect("run pytest");
-    assert!(status.success(), "pytest -m '{marker}' failed");
+    let tests = root().join("tests/python");
+    let env = [
+        ("GNVH_CROSS_CHECK", cc.as_os_str()),
+        ("GNVH_VARIANT_FMU", variant.as_os_str()),
+        ("GNVH_LTCA_FMU", ltca.as_os_str()),
+        ("GNVH_LTCA_STREAM_CSV", stream.as_os_str()),
+        ("GNVH_SAMPLE_DESCRIPTOR", SAMPLE.as_ref()),
+    ];
+    let ok = run_pytest(&fmu, &dir, &["-m", marker, tests.to_str().unwrap()], &env);
+    assert!(ok, "pytest -m '{marker}' failed");
 }
 
 #[test]
@@ -164,4 +180,28 @@ fn python_masters_fmpy_libcosim_fmutool() {
 #[test]
 fn python_masters_reproduce_the_steady_panel_amplitude() {
     pytest("solver");
+}
+
+/// The same fmpy, libcosim and fmutool tests, with the same expected numbers, on the artifact
+/// CI ships (target/fmu/GearboxNVH.fmu, the glibc-2.17 build) instead of a host-built package.
+#[test]
+fn python_masters_run_the_shipped_fmu() {
+    let Some(fmu) = test_support::cli::shipped_fmu(&root()) else {
+        return;
+    };
+    if python().is_none() {
+        return;
+    }
+    let dir = root().join("target/test-fmu/shipped");
+    std::fs::create_dir_all(&dir).unwrap();
+    let files: Vec<String> = ["test_fmpy.py", "test_libcosim.py", "test_fmutool.py"]
+        .iter()
+        .map(|f| root().join("tests/python").join(f).display().to_string())
+        .collect();
+    let args: Vec<&str> = files.iter().map(String::as_str).collect();
+    assert!(
+        run_pytest(&fmu, &dir, &args, &[]),
+        "pytest on the shipped {} failed",
+        fmu.display()
+    );
 }

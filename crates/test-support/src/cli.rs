@@ -100,3 +100,21 @@ pub fn venv_python(root: &Path) -> Option<PathBuf> {
     eprintln!("SKIPPED: .venv missing (run ci/setup-python.sh)");
     None
 }
+
+/// The FMU that CI ships, `<root>/target/fmu/GearboxNVH.fmu` (built by ci/build-fmu.sh for the
+/// glibc 2.17 baseline): `None` (the caller skips, saying so) when it is missing outside CI; a
+/// missing one fails under `CI=true`, where the tests that run it are required.
+pub fn shipped_fmu(root: &Path) -> Option<PathBuf> {
+    let p = root.join("target/fmu/GearboxNVH.fmu");
+    if p.is_file() {
+        return Some(p);
+    }
+    assert_ne!(
+        std::env::var("CI").as_deref(),
+        Ok("true"),
+        "{} missing: CI must run ci/build-fmu.sh first",
+        p.display()
+    );
+    eprintln!("SKIPPED: {} missing (run ci/build-fmu.sh)", p.display());
+    None
+}
