@@ -371,6 +371,21 @@ impl Instance {
         }
     }
 
+    /// The error of a set of another type than a switch's (fmi2SetReal of `gr_km_source`): it
+    /// names the value and the allowed set, so a Real master sees what to send instead.
+    fn wrong_type_for_switch(&self, vr: u32, ty: VarType, v: f64) -> Option<FmiError> {
+        let var = self.table.get(vr)?;
+        let t = var.declared_type.filter(|_| var.ty != ty)?;
+        Some(error(format!(
+            "{} (value reference {vr}) is an {} switch, not {}: value {v} refused; allowed values: {} (set with fmi2Set{})",
+            var.name,
+            var.ty.as_str(),
+            ty.as_str(),
+            allowed_set(t),
+            var.ty.as_str()
+        )))
+    }
+
     /// A fixed parameter (variable `i`) can only be written before initialization ends.
     fn check_fixed_writable(&self, i: usize) -> FmiResult<()> {
         if matches!(
@@ -405,6 +420,14 @@ impl Instance {
                 let below = var.min.is_some_and(|m| v < m);
                 let above = var.max.is_some_and(|m| v > m);
                 let fractional = var.ty == VarType::Integer && v.fract() != 0.0;
+                if let (true, Some(t)) = (below || above || fractional, var.declared_type) {
+                    return Err(error(format!(
+                        "{} (value reference {}): value {v} is not allowed; allowed values: {}",
+                        var.name,
+                        var.vr,
+                        allowed_set(t)
+                    )));
+                }
                 if below || above || fractional {
                     return Err(error(format!(
                         "{} (value reference {}): value {v} outside [{}, {}]{}",
@@ -449,7 +472,9 @@ impl Instance {
     /// Set several values: all are checked first, then all are written (no partial effect).
     fn set_values(&mut self, vr: &[u32], ty: VarType, value: impl Fn(usize) -> f64) -> FmiResult {
         for (k, &r) in vr.iter().enumerate() {
-            let i = self.var(r, ty)?;
+            let i = self
+                .var(r, ty)
+                .map_err(|e| self.wrong_type_for_switch(r, ty, value(k)).unwrap_or(e))?;
             self.check_write(i, value(k))?;
         }
         for (k, &r) in vr.iter().enumerate() {
@@ -518,18 +543,20 @@ impl Instance {
 
     // ----- FMU state --------------------------------------------------------------------------
 
-    /// The versioned byte form of a snapshot (never raw memory): [`Instance::visit_dynamic`].
+    /// The versioned byte form of a snapshot (never raw memory): [`Instance::visit_dynamic`],
+    /// followed by a CRC-32 of everything before it (header included).
     fn serialize(&self, s: &Dynamic) -> Vec<u8> {
         let mut w = Writer::default();
         // Writing into a Vec cannot fail; the field list needs `&mut`, so it visits a copy.
         let _ = self.visit_dynamic(&mut s.clone(), &mut w);
-        w.buf
+        codec::seal(w.buf)
     }
 
     fn deserialize(&self, bytes: &[u8]) -> FmiResult<Dynamic> {
         let bad = |why: String| error(format!("serialized FMU state rejected: {why}"));
+        let payload = check_envelope(bytes).map_err(bad)?;
         let mut d = Self::initial(&self.base, &self.table)?;
-        let mut r = Reader::new(bytes);
+        let mut r = Reader::new(payload);
         self.visit_dynamic(&mut d, &mut r).map_err(bad)?;
         if !r.finished() {
             return Err(bad("trailing bytes".into()));
@@ -1016,6 +1043,17 @@ impl Slave for Instance {
     }
 }
 
+/// `0, 1 (0 internal mesh stiffness, 1 the streamed input km_ext)`: the codes of a switch and
+/// what they mean.
+fn allowed_set(t: &fmi2_cs::IntegerType) -> String {
+    let hi = t.max.unwrap_or(t.min);
+    format!(
+        "{} ({})",
+        params::allowed_codes(f64::from(t.min), f64::from(hi)),
+        t.description
+    )
+}
+
 /// A descriptor as an FMU state stores it: what it was read from, and the table.
 #[derive(Debug, Clone, Default)]
 pub struct StoredDescriptor(Option<(String, Descriptor)>);
@@ -1081,7 +1119,24 @@ fn empty_descriptor() -> Descriptor {
 }
 
 const STATE_MAGIC: &[u8] = b"GNVH-FMUSTATE\0";
-const STATE_VERSION: u32 = 4;
+/// 5: the state ends with a CRC-32 of the bytes before it.
+const STATE_VERSION: u32 = 5;
+
+/// The payload of a serialized FMU state, checked before any field is read: the tag and the
+/// format version first (so a foreign or older state is named as such), then the checksum, so
+/// a corrupted state is refused as corrupted rather than by whatever field it happens to break.
+fn check_envelope(bytes: &[u8]) -> Result<&[u8], String> {
+    let mut r = Reader::new(bytes);
+    codec::tag(&mut r, STATE_MAGIC, "a GearboxNVH FMU state")?;
+    let mut version = 0u32;
+    version.visit(&mut r)?;
+    if version != STATE_VERSION {
+        return Err(format!(
+            "format version {version}, this FMU reads version {STATE_VERSION}"
+        ));
+    }
+    codec::unseal(bytes)
+}
 
 #[cfg(test)]
 mod tests {
