@@ -268,7 +268,10 @@ fn a_model_beyond_the_coordinate_cap_is_refused_before_its_matrices_exist() {
         &refused(&v),
         "coordinates",
         "more than the 2000 a model may have",
+    );
+}
 
+#[test]
 fn a_non_physical_magnitude_is_named_not_taken_for_a_rigid_body_mode() {
     for (coord, mass) in [(3, 1e300), (0, 1e-300), (1, 1e12)] {
         let mut v = benchmark_value();
