@@ -9,17 +9,12 @@ use test_support::fmi as fmi_common;
 
 /// A benchmark instance at `speed` rpm, initialized.
 fn started(api: &Api, speed: f64) -> Fmu<'_> {
-    let f = Fmu::new(api);
-    assert_eq!(f.set1("op_speed", speed), OK);
-    f.init();
-    f
+    Fmu::started(api, speed)
 }
 
 /// Steps `steps` of length `h` from `steps.start * h`, each returning fmi2OK.
 fn run(f: &Fmu, steps: std::ops::Range<usize>, h: f64) {
-    for n in steps {
-        assert_eq!(f.step(n as f64 * h, h), OK);
-    }
+    f.run(steps, h);
 }
 
 #[test]

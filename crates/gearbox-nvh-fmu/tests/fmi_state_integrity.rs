@@ -10,16 +10,11 @@ use std::ptr::null_mut;
 use test_support::fmi as fmi_common;
 
 fn started(api: &Api, speed: f64) -> Fmu<'_> {
-    let f = Fmu::new(api);
-    assert_eq!(f.set1("op_speed", speed), OK);
-    f.init();
-    f
+    Fmu::started(api, speed)
 }
 
 fn run(f: &Fmu, steps: std::ops::Range<usize>, h: f64) {
-    for n in steps {
-        assert_eq!(f.step(n as f64 * h, h), OK);
-    }
+    f.run(steps, h);
 }
 
 fn bits(v: &[f64]) -> Vec<u64> {

@@ -35,9 +35,7 @@ fn started(api: &Api, method: c_int) -> Fmu<'_> {
 }
 
 fn run(f: &Fmu, steps: std::ops::Range<usize>) {
-    for n in steps {
-        assert_eq!(f.step(n as f64 * H, H), OK, "step {n}");
-    }
+    f.run(steps, H);
 }
 
 fn bits(f: &Fmu) -> String {

@@ -249,6 +249,19 @@ impl<'a> Fmu<'a> {
         assert_eq!(self.enter(), OK);
         assert_eq!(self.exit(), OK);
     }
+    /// The benchmark at `speed` rpm, initialized.
+    pub fn started(api: &'a Api, speed: f64) -> Fmu<'a> {
+        let f = Fmu::new(api);
+        assert_eq!(f.set1("op_speed", speed), OK);
+        f.init();
+        f
+    }
+    /// Steps of length `h` from `steps.start * h`, each returning fmi2OK.
+    pub fn run(&self, steps: std::ops::Range<usize>, h: f64) {
+        for n in steps {
+            assert_eq!(self.step(n as f64 * h, h), OK, "step {n}");
+        }
+    }
     pub fn step(&self, t: f64, h: f64) -> c_int {
         unsafe { (self.api.do_step)(self.c, t, h, 0) }
     }
