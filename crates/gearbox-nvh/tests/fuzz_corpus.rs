@@ -7,6 +7,9 @@ use gearbox_nvh::model::Model;
 use gearbox_nvh::transient::{Simulator, SolverOptions};
 use std::path::PathBuf;
 
+#[path = "../../../fuzz/edit_script.rs"]
+mod edit_script;
+
 fn inputs(target: &str) -> Vec<(PathBuf, Vec<u8>)> {
     let root = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../fuzz"));
     let mut out = Vec::new();
@@ -67,4 +70,40 @@ fn state_inputs_never_panic_and_a_refusal_leaves_the_simulator_running() {
             sim.advance_to(sim.time() + 1e-5).unwrap();
         }
     }
+}
+
+#[test]
+fn edited_states_never_panic_or_run_away() {
+    let mut base = Simulator::new(&Model::benchmark(), &SolverOptions::default()).unwrap();
+    base.advance_to(1e-4).unwrap();
+    let bytes = base.to_bytes();
+    let all = inputs("fmu_state_fields");
+    assert!(!all.is_empty(), "the regression inputs at least");
+    for (p, script) in all {
+        let mut sim = base.clone();
+        let restored = sim.restore_bytes(&edit_script::edited(&bytes, &script));
+        let t = sim.time();
+        let stepped = sim.advance_to(t + 1e-5);
+        assert!(restored.is_ok() || stepped.is_ok(), "{}", p.display());
+    }
+}
+
+/// The first finding of `fmu_state_fields`: a time field moved to 4.3e5 s with everything
+/// else intact used to sample the acoustic grid up to it (hours); it is refused by name.
+#[test]
+fn a_state_whose_time_is_off_its_acoustic_grid_is_refused() {
+    let mut sim = Simulator::new(&Model::benchmark(), &SolverOptions::default()).unwrap();
+    sim.advance_to(1e-4).unwrap();
+    let mut bytes = sim.to_bytes();
+    let t = sim.time().to_le_bytes();
+    // The time is the first field after the header.
+    let at = bytes.windows(8).position(|w| w == t).unwrap();
+    bytes[at..at + 8].copy_from_slice(&4.3e5f64.to_le_bytes());
+    let err = sim.restore_bytes(&bytes).unwrap_err();
+    assert!(
+        err.reason.contains("acoustic source ends"),
+        "{}",
+        err.reason
+    );
+    assert_eq!(sim.time().to_bits(), 1e-4f64.to_bits());
 }

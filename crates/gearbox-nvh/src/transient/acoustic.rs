@@ -322,6 +322,48 @@ impl Acoustics {
     }
 }
 
+impl Acoustics {
+    /// The invariants of a written state at simulation time `t`: the segment ends at `t`, the
+    /// grid holds exactly the samples up to `t`, the values are finite.
+    pub fn check_restored(&self, t: f64) -> Result<(), String> {
+        if self.receivers.is_empty() {
+            return Ok(());
+        }
+        let values = [
+            self.t0,
+            self.s_last,
+            self.seg_s,
+            self.seg_sv,
+            self.period_last,
+            self.period_grid,
+        ];
+        let levels = self
+            .receivers
+            .iter()
+            .flat_map(|r| [r.p2_fast, r.sum_p2, r.steady_p2]);
+        let finite = values.iter().chain(&self.ring).all(|v| v.is_finite())
+            && levels.clone().all(|v| v.is_finite() && v >= 0.0);
+        if !finite {
+            return Err("an acoustic value is not finite (or a level negative)".into());
+        }
+        if self.t_last != t || self.seg_t != t {
+            return Err(format!(
+                "the acoustic source ends at {} s, not at the state's time {t} s",
+                self.t_last
+            ));
+        }
+        let grid = |k: u64| self.t0 + k as f64 * DT;
+        let on_grid = grid(self.written) > t && (self.written == 0 || grid(self.written - 1) <= t);
+        if !on_grid || self.receivers.iter().any(|r| r.count > self.written) {
+            return Err(format!(
+                "{} acoustic samples since {} s do not end at the state's time {t} s",
+                self.written, self.t0
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// Time derivative, as `c0 + c1 th + c2 th^2` in the fraction `th` of the step, of the cubic
 /// Hermite interpolant of a quantity with values `v0`, `v1` and rates `r0`, `r1` at the ends of
 /// a step of length `h`.

@@ -1274,8 +1274,48 @@ impl Simulator {
         if !r.finished() {
             return Err("trailing bytes after the state".into());
         }
+        s.check_restored()?;
         s.fill_outputs();
         Ok(s)
+    }
+
+    /// What every state written by `to_bytes` satisfies: a state that parses but breaks one of
+    /// these (edited or corrupted bytes with a matching checksum) is refused instead of making the
+    /// next step run away (a time far ahead of the acoustic grid would sample it for hours).
+    fn check_restored(&self) -> Result<(), String> {
+        let finite = |x: f64| x.is_finite();
+        if !finite(self.t) {
+            return Err(format!("time {} is not finite", self.t));
+        }
+        if !self.y.iter().copied().all(finite)
+            || !self.solver.stepper.f0().iter().copied().all(finite)
+        {
+            return Err("the state vector or its derivative is not finite".into());
+        }
+        if !(self.solver.h_next > 0.0 && finite(self.solver.h_next)) {
+            return Err(format!(
+                "next step size {} is not positive and finite",
+                self.solver.h_next
+            ));
+        }
+        if !(self.solver.ctrl.err_old > 0.0 && finite(self.solver.ctrl.err_old)) {
+            return Err(
+                "the step-size controller's error memory is not positive and finite".into(),
+            );
+        }
+        if ![
+            self.e0,
+            self.energy_jumps,
+            self.theta_anchor,
+            self.static_residual,
+        ]
+        .iter()
+        .copied()
+        .all(finite)
+        {
+            return Err("an energy, angle anchor or residual field is not finite".into());
+        }
+        self.acoustics.check_restored(self.t)
     }
 
     /// The field list of the state after the header: one list for writing and reading.
