@@ -320,3 +320,20 @@ fn a_locked_planetary_stage_cannot_turn() {
         "expected a refusal naming the locked train, got {e:?}"
     );
 }
+
+/// Found by the `model_json` fuzz target: a beam node refused for a negative inertia used to
+/// make its element look the node up and panic; now the node's error is the answer.
+#[test]
+fn an_element_on_a_refused_node_reports_the_node() {
+    let text = include_str!("../../../models/ev_two_stage_helical.json");
+    let mut v: Value = serde_json::from_str(text).unwrap();
+    v["drivetrain"]["shafts"][2]["nodes"][0]["diametral_inertia"] = (-0.012).into();
+    let errors = refused(&v);
+    assert!(
+        errors.iter().any(
+            |(p, r)| p == "drivetrain.shafts[2].nodes[0].diametral_inertia"
+                && r.contains("below zero")
+        ),
+        "{errors:?}"
+    );
+}

@@ -364,7 +364,11 @@ impl<'a> Builder<'a> {
             };
             joined[idx[0]] = true;
             joined[idx[1]] = true;
-            self.beam_element(s, &sec, l, (&na.name, &nb.name), j, &ep);
+            // A node refused above (its error is reported) has no entry: nothing to join.
+            let registered = |name: &str| self.nodes.get(name).is_some_and(|n| n.shaft == i);
+            if registered(&na.name) && registered(&nb.name) {
+                self.beam_element(s, &sec, l, (&na.name, &nb.name), j, &ep);
+            }
         }
         for (k, n) in s.nodes.iter().enumerate() {
             if !joined[k] && !s.elements.is_empty() {
