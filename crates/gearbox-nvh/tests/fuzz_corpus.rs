@@ -93,7 +93,10 @@ fn edited_states_never_panic_or_run_away() {
 #[test]
 fn a_state_whose_time_is_off_its_acoustic_grid_is_refused() {
     let mut sim = Simulator::new(&Model::benchmark(), &SolverOptions::default()).unwrap();
+    // The states of an unstarted and of a started simulator pass the checks.
+    sim.clone().restore_bytes(&sim.to_bytes()).unwrap();
     sim.advance_to(1e-4).unwrap();
+    sim.clone().restore_bytes(&sim.to_bytes()).unwrap();
     let mut bytes = sim.to_bytes();
     let t = sim.time().to_le_bytes();
     // The time is the first field after the header.

@@ -124,3 +124,44 @@ fn receiver_pressure_is_delayed_and_levels_match_the_frequency_domain() {
     assert!(err < 1e-3, "phase lag {lag} vs w r/c = {delay} (mod 2 pi)");
     assert!(((pa.norm() - p_fd.norm()) / p_fd.norm()).abs() < 5e-4);
 }
+
+/// The receiver pressure is the panel acceleration delayed by r/c and scaled by rho*S/(2 pi r)
+/// (docs/model.md section 2.9): the ratio of the two outputs' phasors over whole periods, both
+/// from the same run, is that closed form to 1e-6 dB (1.15e-7 relative) from the mesh
+/// frequency of 2000 rpm up to 10 kHz, whatever the step sizes and fractional delay.
+#[test]
+fn receiver_pressure_is_the_delayed_panel_acceleration_to_a_micro_decibel() {
+    let expected = 1.21 * 0.08 / (2.0 * PI * 1.0);
+    for f in [767.0, 2300.0, 3500.0, 5000.0, 7000.0, 10_000.0] {
+        let model = benchmark_with(|v| v["operating"]["speed_rpm"] = (f / 23.0 * 60.0).into());
+        let (ip, ia) = (
+            output_index(&model, "ac_p"),
+            output_index(&model, "hsg_panel_a"),
+        );
+        let mut sim = Simulator::new(&model, &SolverOptions::default()).unwrap();
+        let omega = 2.0 * PI * f;
+        sim.advance_to(0.6).unwrap();
+        let t0 = sim.time();
+        let (per, periods) = (37, 200);
+        let n = per * periods;
+        let (mut zp, mut za) = (num_complex::Complex64::ZERO, num_complex::Complex64::ZERO);
+        for k in 1..=n {
+            let t = t0 + k as f64 * 2.0 * PI / omega / per as f64;
+            sim.advance_to(t).unwrap();
+            let e = num_complex::Complex64::from_polar(1.0, -omega * t);
+            zp += sim.outputs()[ip] * e;
+            za += sim.outputs()[ia] * e;
+        }
+        let ratio = (zp / za).norm() / expected;
+        let db = 20.0 * ratio.log10();
+        // The phase lags by w r/c (r = 1 m, c = 343 m/s).
+        let lag = (-(zp / za).arg() - omega / 343.0).rem_euclid(2.0 * PI);
+        let phase_err = lag.min(2.0 * PI - lag);
+        println!(
+            "{f} Hz: |p/a| / (rho S / 2 pi r) - 1 = {:e} ({db:e} dB), phase {phase_err:e} rad",
+            ratio - 1.0
+        );
+        assert!(db.abs() < 1e-6, "{f} Hz: {db:e} dB");
+        assert!(phase_err < 1e-6, "{f} Hz: phase off by {phase_err:e} rad");
+    }
+}

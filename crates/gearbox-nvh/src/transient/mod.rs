@@ -535,10 +535,11 @@ impl Simulator {
         self.energy_jumps = 0.0;
         self.refresh();
         let n = self.sys.n();
-        let src = self.acoustics.source(&self.solver.stepper.f0()[n..]);
-        let sv = self.acoustics.source(&self.y[n..2 * n]);
+        let e = self
+            .acoustics
+            .emission(&self.y, &self.solver.stepper.f0()[n..2 * n]);
         let period = self.period(self.t, &self.y);
-        self.acoustics.restart(self.t, src, sv, period);
+        self.acoustics.restart(self.t, e, period);
         self.fill_outputs();
     }
 
@@ -1030,13 +1031,13 @@ impl Simulator {
                 *w += wt * h * p;
             }
             let w = ex.w_nodes[i * nm..(i + 1) * nm].iter().copied();
-            let src = ex.prop.output(&self.y_ev[..2 * n], w);
-            let sv = self.acoustics.source(&self.y_ev[n..2 * n]);
+            let a = ex.prop.output(&self.y_ev[..2 * n], w);
+            let e = self.acoustics.emission_at(&self.y_ev[..2 * n], a);
             if let Some(it) = self.sys.layout.theta {
                 self.y_ev[it] = theta[i];
             }
             let period = self.period(ti, &self.y_ev);
-            self.acoustics.advance(ti, src, sv, period);
+            self.acoustics.advance(ti, e, period);
         }
         ex.prop.apply(exponential::Q, &ex.w_z, &mut self.y_ev);
         self.expo = Some(ex);
@@ -1048,10 +1049,11 @@ impl Simulator {
         self.pin_theta();
         self.stats.steps += 1;
         self.sys.rhs(t1, &self.y, self.solver.stepper.f0_mut());
-        let src = self.acoustics.source(&self.solver.stepper.f0()[n..]);
-        let sv = self.acoustics.source(&self.y[n..2 * n]);
+        let e = self
+            .acoustics
+            .emission(&self.y, &self.solver.stepper.f0()[n..2 * n]);
         let period = self.period(self.t, &self.y);
-        self.acoustics.advance(self.t, src, sv, period);
+        self.acoustics.advance(self.t, e, period);
     }
 
     /// One attempted step towards `t_end` (accepted, rejected, or cut at an event).
@@ -1073,10 +1075,11 @@ impl Simulator {
                 self.t = t;
                 self.pin_theta();
                 let n = self.sys.n();
-                let src = self.acoustics.source(&self.solver.stepper.f0()[n..]);
-                let sv = self.acoustics.source(&self.y[n..2 * n]);
+                let e = self
+                    .acoustics
+                    .emission(&self.y, &self.solver.stepper.f0()[n..2 * n]);
                 let period = self.period(self.t, &self.y);
-                self.acoustics.advance(self.t, src, sv, period);
+                self.acoustics.advance(self.t, e, period);
             }
         }
         Ok(())
@@ -1089,10 +1092,9 @@ impl Simulator {
         let n = self.sys.n();
         // The acoustic source up to the event uses the old mode (left limit).
         self.sys.rhs(t_ev, &self.y_ev, &mut self.f_ev);
-        let src_left = self.acoustics.source(&self.f_ev[n..]);
-        let sv = self.acoustics.source(&self.y_ev[n..2 * n]);
+        let left = self.acoustics.emission(&self.y_ev, &self.f_ev[n..2 * n]);
         let period = self.period(t_ev, &self.y_ev);
-        self.acoustics.advance(t_ev, src_left, sv, period);
+        self.acoustics.advance(t_ev, left, period);
         let no_progress = 1e-15 * self.t.abs().max(1.0) + 1e-9 * self.options.max_step.min(1e-3);
         let stalled = t_ev - self.t <= no_progress;
         if stalled {
@@ -1126,8 +1128,11 @@ impl Simulator {
             }
         }
         self.refresh();
-        let src = self.acoustics.source(&self.solver.stepper.f0()[n..]);
-        self.acoustics.jump(src);
+        let a = self
+            .acoustics
+            .emission(&self.y, &self.solver.stepper.f0()[n..2 * n])
+            .a;
+        self.acoustics.jump(a);
         Ok(())
     }
 
