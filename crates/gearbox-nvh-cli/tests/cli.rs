@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use test_support::cli::{self, Cli, Run};
 
-const IDS: [&str; 33] = [
+const IDS: [&str; 35] = [
     "f1",
     "f2",
     "f3",
@@ -39,6 +39,8 @@ const IDS: [&str; 33] = [
     "rho_damp",
     "rho_k23",
     "rho_k4",
+    "mc_factor_sd",
+    "mc_recomputed",
 ];
 
 fn tool() -> Command {
@@ -59,7 +61,7 @@ fn benchmark_json_has_every_row_and_a_manifest() {
     let out = dir.join("bench.json");
     let run = tool().args(["benchmark", "--json"]).arg(&out).run_ok();
     let stdout = cli::stdout(&run);
-    assert!(stdout.contains("all 33 rows pass"), "{stdout}");
+    assert!(stdout.contains("all 35 rows pass"), "{stdout}");
     let v = read_json(&out);
     let rows = v["rows"].as_array().unwrap();
     let ids: Vec<&str> = rows.iter().map(|r| r["id"].as_str().unwrap()).collect();

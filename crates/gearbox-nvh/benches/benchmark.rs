@@ -1,4 +1,4 @@
-//! `cargo bench --bench benchmark`: wall time of the whole seed benchmark table (33 rows with
+//! `cargo bench --bench benchmark`: wall time of the whole seed benchmark table (35 rows with
 //! the 3000-sample Monte Carlo and the refined sweep), against the 1 s budget of issue 2 and
 //! against a NumPy/SciPy peer (bench/peer_benchmark.py) measured in the same run.
 //!
@@ -45,7 +45,7 @@ fn main() {
         1
     };
     let t = ours(reps);
-    println!("seed benchmark table (33 rows, 3000-sample Monte Carlo, refined sweep)");
+    println!("seed benchmark table (35 rows, 3000-sample Monte Carlo, refined sweep)");
     println!(
         "  gearbox-nvh: {:.2} ms per table (median of {reps})",
         t * 1e3

@@ -1,13 +1,18 @@
 //! The seed benchmark's acceptance table (docs/model.md section 1), computed from a model file.
 //!
 //! Deterministic rows must match the published value to its printed precision (tolerance =
-//! half a unit of the last printed digit); Monte Carlo rows within the sampling noise that
-//! docs/model.md states for 3000 samples.
+//! half a unit of the last printed digit); Monte Carlo rows within four standard errors of the
+//! difference of two 3000-sample estimates (`MONTE_CARLO_ROWS`), and two checks that every
+//! variation of the paper is sampled with its spread and applied to its parameters.
 
+use crate::analysis::acoustics::{receiver_pressure, spl_of_peak};
 use crate::analysis::harmonic::{direct, mesh_order_load, modal};
 use crate::analysis::modes::Modes;
+use crate::analysis::stats;
 use crate::analysis::sweep::{sweep, OrderEvaluator};
-use crate::analysis::variability::{benchmark_variations, monte_carlo, one_at_a_time};
+use crate::analysis::variability::{
+    benchmark_variations, monte_carlo, one_at_a_time, MonteCarlo, Variation,
+};
 use crate::model::{Model, ModelError};
 use serde::Serialize;
 use std::f64::consts::PI;
@@ -15,6 +20,112 @@ use std::f64::consts::PI;
 /// Seed of the benchmark's Monte Carlo stream (ChaCha8).
 pub const MONTE_CARLO_SEED: u64 = 2026;
 pub const MONTE_CARLO_SAMPLES: usize = 3000;
+/// The Monte Carlo rows: id, quantity, unit, the paper's value, and the standard error of the
+/// statistic at 3000 samples, measured over 200 independent random streams
+/// (`cargo run --release -p gearbox-nvh --example mc_standard_errors`).
+pub const MONTE_CARLO_ROWS: &[(&str, &str, &str, f64, f64)] = &[
+    ("mc_mean", "Monte Carlo mean", "dB", 68.21, 0.082),
+    ("mc_median", "Monte Carlo median", "dB", 68.46, 0.121),
+    ("mc_sd", "Monte Carlo standard deviation", "dB", 4.29, 0.047),
+    (
+        "mc_p025",
+        "Monte Carlo 2.5th percentile",
+        "dB",
+        59.76,
+        0.166,
+    ),
+    (
+        "mc_p975",
+        "Monte Carlo 97.5th percentile",
+        "dB",
+        75.56,
+        0.148,
+    ),
+    ("rho_k34", "Spearman k34", "1", -0.312, 0.024),
+    ("rho_force", "Spearman force", "1", 0.198, 0.016),
+    ("rho_damp", "Spearman damping scale", "1", -0.165, 0.017),
+    ("rho_k23", "Spearman k23", "1", 0.045, 0.017),
+    ("rho_k4", "Spearman k4", "1", -0.012, 0.018),
+];
+
+/// The variation whose rank coefficient a `rho_` row reports.
+fn ranked_variation(id: &str) -> &str {
+    match id {
+        "rho_damp" => "damping",
+        other => other.trim_start_matches("rho_"),
+    }
+}
+
+/// Standard errors allowed between the computed and the published statistic. Both are
+/// independent 3000-sample estimates, so their difference has the standard error `sqrt(2) se`;
+/// at 4 of those a correct model fails a row with probability 6e-5.
+pub const MONTE_CARLO_Z: f64 = 4.0;
+
+/// Tolerance of a Monte Carlo row whose statistic has the standard error `se`.
+pub fn monte_carlo_tolerance(se: f64) -> f64 {
+    MONTE_CARLO_Z * std::f64::consts::SQRT_2 * se
+}
+
+/// The sample standard deviation of 3000 normal factors has the relative standard error
+/// `1 / sqrt(2 * 3000)`: four of those.
+pub const FACTOR_SD_TOLERANCE: f64 = 0.052;
+
+/// The seed's variation set as its section 9.5 states it (parameter names of the benchmark
+/// model, relative standard deviation), declared here apart from the Monte Carlo code so that
+/// the checks below see a variation that is missing, mistyped or not applied.
+pub const PAPER_VARIATIONS: &[(&str, &[&str], f64)] = &[
+    ("force", &["gr_force_amp"], 0.10),
+    ("k23", &["brg_k23"], 0.10),
+    ("k34", &["hsg_k34"], 0.08),
+    ("k4", &["hsg_k4"], 0.10),
+    ("damping", &["hsg_alpha", "hsg_beta"], 0.20),
+];
+
+/// Largest `|s_j / sd_j - 1|` over the paper's variations, `s_j` the sample standard deviation
+/// of the factor column of variation `j` (1 when the column or its parameters are missing).
+fn factor_sd_error(mc: &MonteCarlo, vars: &[Variation]) -> f64 {
+    PAPER_VARIATIONS
+        .iter()
+        .map(|&(name, params, sd)| {
+            let Some(j) = vars
+                .iter()
+                .position(|v| v.name == name && v.parameters == params)
+            else {
+                return 1.0;
+            };
+            let col: Vec<f64> = mc.factors.iter().map(|r| r[j]).collect();
+            (stats::std_dev(&col) / sd - 1.0).abs()
+        })
+        .fold(0.0, f64::max)
+}
+
+/// Largest difference between a sample's level and the level of the model with each of the
+/// paper's parameters set to nominal times its factor by name, solved directly (the complex
+/// dynamic stiffness, not the sweep's evaluator). A variation that is sampled but not applied,
+/// or applied to another parameter, shows here at full size.
+fn recomputed_error(model: &Model, mc: &MonteCarlo, vars: &[Variation]) -> f64 {
+    let omega = 2.0 * PI * 23.0 * 3000.0 / 60.0;
+    let level = |row: &[f64]| -> Option<f64> {
+        let mut m = model.clone();
+        for &(name, params, _) in PAPER_VARIATIONS {
+            let j = vars.iter().position(|v| v.name == name)?;
+            for p in params {
+                m = m.with_parameter(p, model.parameter(p)? * row[j]).ok()?;
+            }
+        }
+        let s = m.structure();
+        let q = direct(&s, omega, &mesh_order_load(m.spec(), &s, 1, omega));
+        let p = receiver_pressure(m.spec(), &s, &q, omega, 0)?;
+        Some(spl_of_peak(p.norm()))
+    };
+    mc.factors
+        .iter()
+        .zip(&mc.levels)
+        .take(100)
+        .map(|(row, &l)| level(row).map_or(f64::INFINITY, |r| (r - l).abs()))
+        .fold(0.0, f64::max)
+}
+
 /// Evenly spaced speeds of the sweep before the peak is refined.
 pub const SWEEP_POINTS: usize = 501;
 
@@ -240,9 +351,27 @@ fn variability_rows(
     rows: &mut Vec<Row>,
     progress: impl FnMut(usize),
 ) -> Result<(), ModelError> {
-    let vars = benchmark_variations();
-    let idx = |name: &str| vars.iter().position(|v| v.name == name).unwrap_or(0);
-    let oat = |name: &str, f: f64| one_at_a_time(model, &vars, idx(name), f, 3000.0, 1);
+    rows.extend(variability_rows_of(
+        model,
+        &benchmark_variations(),
+        progress,
+    )?);
+    Ok(())
+}
+
+/// The one-at-a-time and Monte Carlo rows with the variation set `vars` in place of the seed's
+/// (`benchmark_variations()`): how the checks see a set that is wrong.
+pub fn variability_rows_of(
+    model: &Model,
+    vars: &[Variation],
+    progress: impl FnMut(usize),
+) -> Result<Vec<Row>, ModelError> {
+    let mut rows = Vec::new();
+    // A variation missing from the set gives no value: its rows fail.
+    let oat = |name: &str, f: f64| match vars.iter().position(|v| v.name == name) {
+        Some(j) => one_at_a_time(model, vars, j, f, 3000.0, 1),
+        None => Ok(f64::NAN),
+    };
     // One-at-a-time variations of the seed's table: (id, label, paper value, variation, factor).
     let oat_rows = [
         ("oat_force_lo", "force x0.8", 70.01, "force", 0.8),
@@ -257,93 +386,48 @@ fn variability_rows(
     }
     let mc = monte_carlo(
         model,
-        &vars,
+        vars,
         MONTE_CARLO_SAMPLES,
         MONTE_CARLO_SEED,
         3000.0,
         1,
         progress,
     )?;
+    let column = |name: &str| vars.iter().position(|v| v.name == name);
+    for &(id, quantity, unit, paper, se) in MONTE_CARLO_ROWS {
+        let computed = match id {
+            "mc_mean" => mc.mean,
+            "mc_median" => mc.median,
+            "mc_sd" => mc.sd,
+            "mc_p025" => mc.p025,
+            "mc_p975" => mc.p975,
+            // A variation missing from the set has no coefficient: the row fails.
+            rho => column(ranked_variation(rho)).map_or(f64::NAN, |j| mc.spearman[j]),
+        };
+        rows.push(Row::new(
+            id,
+            quantity,
+            unit,
+            paper,
+            monte_carlo_tolerance(se),
+            computed,
+        ));
+    }
     rows.push(Row::new(
-        "mc_mean",
-        "Monte Carlo mean",
-        "dB",
-        68.21,
-        0.3,
-        mc.mean,
-    ));
-    rows.push(Row::new(
-        "mc_median",
-        "Monte Carlo median",
-        "dB",
-        68.46,
-        0.3,
-        mc.median,
-    ));
-    rows.push(Row::new(
-        "mc_sd",
-        "Monte Carlo standard deviation",
-        "dB",
-        4.29,
-        0.3,
-        mc.sd,
-    ));
-    rows.push(Row::new(
-        "mc_p025",
-        "Monte Carlo 2.5th percentile",
-        "dB",
-        59.76,
-        0.4,
-        mc.p025,
-    ));
-    rows.push(Row::new(
-        "mc_p975",
-        "Monte Carlo 97.5th percentile",
-        "dB",
-        75.56,
-        0.4,
-        mc.p975,
-    ));
-    let rho = |name: &str| mc.spearman[idx(name)];
-    rows.push(Row::new(
-        "rho_k34",
-        "Spearman k34",
+        "mc_factor_sd",
+        "factor sd / declared sd - 1, largest",
         "1",
-        -0.31,
-        0.05,
-        rho("k34"),
+        0.0,
+        FACTOR_SD_TOLERANCE,
+        factor_sd_error(&mc, vars),
     ));
     rows.push(Row::new(
-        "rho_force",
-        "Spearman force",
-        "1",
-        0.20,
-        0.05,
-        rho("force"),
+        "mc_recomputed",
+        "level recomputed by parameter name, largest diff",
+        "dB",
+        0.0,
+        1e-9,
+        recomputed_error(model, &mc, vars),
     ));
-    rows.push(Row::new(
-        "rho_damp",
-        "Spearman damping scale",
-        "1",
-        -0.17,
-        0.05,
-        rho("damping"),
-    ));
-    rows.push(Row::new(
-        "rho_k23",
-        "Spearman k23",
-        "1",
-        0.05,
-        0.05,
-        rho("k23"),
-    ));
-    rows.push(Row::new(
-        "rho_k4",
-        "Spearman k4",
-        "1",
-        -0.01,
-        0.05,
-        rho("k4"),
-    ));
-    Ok(())
+    Ok(rows)
 }

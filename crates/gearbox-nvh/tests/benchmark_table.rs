@@ -17,5 +17,5 @@ fn every_row_of_the_model_md_table_passes() {
         })
         .collect();
     assert!(failed.is_empty(), "rows failed: {failed:#?}");
-    assert_eq!(rows.len(), 33);
+    assert_eq!(rows.len(), 35);
 }

@@ -52,7 +52,7 @@ pub fn run(a: &BenchmarkArgs) -> Result<(), String> {
 fn print_table(rows: &[Row]) {
     println!(
         "{:<24} {:<46} {:>13} {:>13} {:>10} {:>10} {:>5}",
-        "id", "quantity", "paper", "computed", "rel.diff", "tolerance", "pass"
+        "id", "quantity", "paper", "computed", "|diff|", "tolerance", "pass"
     );
     for r in rows {
         let q = format!("{} [{}]", r.quantity, r.unit);
@@ -62,7 +62,8 @@ fn print_table(rows: &[Row]) {
             q,
             fmt_num(r.paper),
             fmt_num(r.computed),
-            r.relative_difference(),
+            // Like with like: the absolute difference beside the absolute tolerance.
+            (r.computed - r.paper).abs(),
             r.tolerance,
             if r.pass { "yes" } else { "NO" }
         );
