@@ -20,4 +20,5 @@ pub mod linalg;
 pub mod model;
 pub mod ode;
 pub mod signal;
+pub mod superelement;
 pub mod transient;

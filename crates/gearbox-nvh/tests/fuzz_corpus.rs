@@ -61,6 +61,28 @@ fn descriptor_inputs_never_panic() {
 }
 
 #[test]
+fn superelement_inputs_never_panic() {
+    use gearbox_nvh::superelement::{dmig, dofmap, mtx, Dof, MAX_DOFS};
+    let all = inputs("superelement");
+    assert!(
+        !all.is_empty(),
+        "the corpus holds the example superelement files at least"
+    );
+    for (_, b) in all {
+        let Some(t) = text(&b) else { continue };
+        let _ = mtx::read(t, "corpus");
+        let _ = dofmap::read(t, "corpus");
+        for m in dmig::read(t, "corpus").unwrap_or_default() {
+            let mut dofs: Vec<Dof> = m.entries.iter().flat_map(|e| [e.row, e.column]).collect();
+            dofs.sort();
+            dofs.dedup();
+            dofs.truncate(MAX_DOFS);
+            let _ = m.to_dense(&dofs, "corpus");
+        }
+    }
+}
+
+#[test]
 fn state_inputs_never_panic_and_a_refusal_leaves_the_simulator_running() {
     let mut base = Simulator::new(&Model::benchmark(), &SolverOptions::default()).unwrap();
     base.advance_to(1e-4).unwrap();
