@@ -226,7 +226,20 @@ fn bad_matrix_market_and_dof_maps_are_refused() {
     )
     .unwrap_err();
     assert!(
-        e.to_string().contains("k.mtx") && e.to_string().contains("out of bounds"),
+        e.to_string()
+            .contains("k.mtx, line 3: row index `3` is not within 1..2"),
+        "{e}"
+    );
+    // Found by the fuzzer: an index too large for an integer made the underlying reader panic.
+    let huge =
+        "%%MatrixMarket matrix coordinate real symmetric\n2 2 1\n1 44444444444444444444444 1.0\n";
+    let e = mtx::read(huge, "k.mtx").unwrap_err();
+    assert!(e.to_string().contains("line 3: column index"), "{e}");
+    let claimed = "%%MatrixMarket matrix coordinate real general\n2 2 999999999\n1 1 1.0\n";
+    let e = mtx::read(claimed, "k.mtx").unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("999999999 entries claimed, the file has 1 lines"),
         "{e}"
     );
     let e = dofmap::read("node,component\n3,1\n3,1\n", "map.csv").unwrap_err();

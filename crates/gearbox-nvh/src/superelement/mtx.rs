@@ -9,35 +9,7 @@ use nalgebra_sparse::io::load_coo_from_matrix_market_str;
 
 /// The square matrix of a Matrix Market text, dense.
 pub fn read(text: &str, source: &str) -> Result<DMatrix<f64>, ReadError> {
-    // The size line is checked before the reader allocates: a header claiming millions of rows
-    // in a small file is refused by name.
-    if let Some((line, n, m)) = size_line(text) {
-        if n != m {
-            return Err(ReadError::new(
-                source,
-                Some(line),
-                format!("the matrix is {n}x{m}; a superelement matrix is square"),
-            ));
-        }
-        if n > MAX_DOFS {
-            return Err(ReadError::new(
-                source,
-                Some(line),
-                format!("{n} rows, more than the {MAX_DOFS} DOFs a superelement may have"),
-            ));
-        }
-    }
-    if text
-        .lines()
-        .next()
-        .is_some_and(|l| l.to_ascii_lowercase().contains("complex"))
-    {
-        return Err(ReadError::new(
-            source,
-            Some(1),
-            "a complex matrix; superelement matrices are real",
-        ));
-    }
+    prescan(text, source)?;
     let coo = load_coo_from_matrix_market_str::<f64>(text).map_err(|e| {
         ReadError::new(
             source,
@@ -52,14 +24,72 @@ pub fn read(text: &str, source: &str) -> Result<DMatrix<f64>, ReadError> {
     Ok(dense)
 }
 
-/// The first line after the banner and comments: its number and the first two integers.
-fn size_line(text: &str) -> Option<(usize, usize, usize)> {
-    let (k, line) = text
+/// What is checked before the reader sees the text, with the line to blame: a real matrix, a
+/// size line of integers describing a square matrix within `MAX_DOFS`, no more entries claimed
+/// than there are lines, and coordinate indices within the size. (The reader would allocate what
+/// a header claims, and it panics on an index too large for an integer.)
+fn prescan(text: &str, source: &str) -> Result<(), ReadError> {
+    let err = |line: usize, r: String| Err(ReadError::new(source, Some(line), r));
+    let banner = text.lines().next().unwrap_or("").to_ascii_lowercase();
+    if banner.contains("complex") {
+        return err(1, "a complex matrix; superelement matrices are real".into());
+    }
+    let coordinate = banner.contains("coordinate");
+    let mut data = text
         .lines()
         .enumerate()
         .skip(1)
-        .find(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('%'))?;
-    let mut it = line.split_whitespace().map(|t| t.parse::<usize>().ok());
-    let (n, m) = (it.next()??, it.next()??);
-    Some((k + 1, n, m))
+        .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('%'))
+        .map(|(k, l)| (k + 1, l));
+    let Some((line, size)) = data.next() else {
+        return Ok(());
+    };
+    let numbers: Option<Vec<usize>> = size.split_whitespace().map(|t| t.parse().ok()).collect();
+    let Some(numbers) = numbers.filter(|v| v.len() >= 2) else {
+        return err(
+            line,
+            format!(
+                "the size line `{}` is not two or three non-negative integers",
+                size.trim()
+            ),
+        );
+    };
+    let (n, m) = (numbers[0], numbers[1]);
+    if n != m {
+        return err(
+            line,
+            format!("the matrix is {n}x{m}; a superelement matrix is square"),
+        );
+    }
+    if n > MAX_DOFS {
+        return err(
+            line,
+            format!("{n} rows, more than the {MAX_DOFS} DOFs a superelement may have"),
+        );
+    }
+    if !coordinate {
+        return Ok(());
+    }
+    let lines: Vec<(usize, &str)> = data.collect();
+    if numbers.get(2).is_some_and(|&nnz| nnz > lines.len()) {
+        return err(
+            line,
+            format!(
+                "{} entries claimed, the file has {} lines of data",
+                numbers[2],
+                lines.len()
+            ),
+        );
+    }
+    for (line, l) in lines {
+        let mut t = l.split_whitespace();
+        for what in ["row", "column"] {
+            let tok = t.next().unwrap_or("");
+            match tok.parse::<usize>() {
+                Ok(k) if (1..=n).contains(&k) => {}
+                _ => return err(line, format!("{what} index `{tok}` is not within 1..{n}")),
+            }
+        }
+    }
+    Ok(())
 }
