@@ -176,6 +176,7 @@ pub fn export(dir: &Path, library: &Path) -> Result<Vec<PathBuf>, String> {
             &FmuContents {
                 model: &c.model,
                 model_json: &c.model_json,
+                model_dir: None,
                 library,
                 licenses: None,
                 excitation: None,

@@ -19,6 +19,9 @@ pub struct FmuContents<'a> {
     pub model: &'a Model,
     /// The model file text shipped in resources/model.json (read back at instantiation).
     pub model_json: &'a str,
+    /// The directory of the model file: its superelement files are read from there and
+    /// shipped under resources/ at the same relative paths (`None`: the working directory).
+    pub model_dir: Option<&'a Path>,
     /// The shared library to ship as binaries/linux64/<modelIdentifier>.so.
     pub library: &'a Path,
     /// Licence files of the compiled-in crates; `None` skips them (tests).
@@ -62,7 +65,8 @@ pub struct LicenseEntry {
 
 /// Write the FMU to `out`.
 pub fn write_fmu(c: &FmuContents, out: &Path) -> Result<(), String> {
-    let reparsed = Model::from_json(c.model_json, "model file").map_err(|e| e.to_string())?;
+    let reparsed =
+        Model::from_json_in(c.model_json, "model file", c.model_dir).map_err(|e| e.to_string())?;
     if &reparsed != c.model {
         return Err("the model file text does not describe the model being packaged".into());
     }
@@ -102,6 +106,9 @@ pub fn write_fmu(c: &FmuContents, out: &Path) -> Result<(), String> {
         c.model_json.as_bytes(),
         0o644,
     )?;
+    for (name, data) in superelement_resources(c.model_json, c.model_dir)? {
+        add(&mut zip, &format!("resources/{name}"), &data, 0o644)?;
+    }
     if let Some((name, data)) = c.excitation {
         if !gearbox_nvh_fmu::instance::EXCITATION_FILES.contains(&name) {
             return Err(format!(
@@ -137,6 +144,39 @@ pub fn write_fmu(c: &FmuContents, out: &Path) -> Result<(), String> {
     }
     zip.finish().map_err(|e| e.to_string())?;
     Ok(())
+}
+
+/// The superelement files of a model text with their bytes, by their relative paths: each must
+/// stay inside the model file's directory (relative, no `..`), as it does inside resources/.
+fn superelement_resources(
+    model_json: &str,
+    dir: Option<&Path>,
+) -> Result<Vec<(String, Vec<u8>)>, String> {
+    let Ok(spec) = serde_json::from_str::<gearbox_nvh::model::ModelFile>(model_json) else {
+        return Ok(Vec::new());
+    };
+    let mut out = Vec::new();
+    for se in &spec.superelements {
+        for f in gearbox_nvh::superelement::attach::files(se) {
+            let inside = Path::new(f)
+                .components()
+                .all(|c| matches!(c, std::path::Component::Normal(_)));
+            if !inside || f.contains('\\') {
+                return Err(format!("superelement `{}`: the file `{f}` must be a relative path below the model file's directory (no `..`, not absolute) to be shipped in the FMU's resources", se.name));
+            }
+            let path = dir.map_or_else(|| PathBuf::from(f), |d| d.join(f));
+            let data = std::fs::read(&path)
+                .map_err(|e| format!("superelement `{}`: {}: {e}", se.name, path.display()))?;
+            if f == MODEL_FILE || gearbox_nvh_fmu::instance::EXCITATION_FILES.contains(&f) {
+                return Err(format!(
+                    "superelement `{}`: the file name `{f}` is reserved in resources/",
+                    se.name
+                ));
+            }
+            out.push((f.to_string(), data));
+        }
+    }
+    Ok(out)
 }
 
 fn license_index(lic: &[LicenseEntry]) -> String {

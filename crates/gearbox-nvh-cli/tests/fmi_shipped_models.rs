@@ -34,15 +34,17 @@ fn shipped() -> Vec<PathBuf> {
     files
 }
 
-fn package(path: &Path) -> (Model, PathBuf) {
+/// Package into a directory of the test's own (`tag`): the tests run in parallel.
+fn package(path: &Path, tag: &str) -> (Model, PathBuf) {
     let model = Model::load(path).unwrap_or_else(|e| panic!("{e}"));
     let json = std::fs::read_to_string(path).unwrap();
-    let dir = root().join("target/test-fmu/shipped");
+    let dir = root().join("target/test-fmu/shipped").join(tag);
     std::fs::create_dir_all(&dir).unwrap();
     let fmu = dir.join(format!("{}.fmu", model.spec().name));
     let contents = FmuContents {
         model: &model,
         model_json: &json,
+        model_dir: path.parent(),
         library: &fmi_common::library_path(),
         licenses: None,
         excitation: None,
@@ -63,7 +65,7 @@ fn drive_input(model: &Model) -> (&'static str, f64) {
 #[test]
 fn the_fmi_crate_imports_and_runs_every_shipped_model() {
     for path in shipped() {
-        let (model, fmu) = package(&path);
+        let (model, fmu) = package(&path, "fmi_crate");
         let import: Fmi2Import = fmi::import::from_path(&fmu).expect("import the FMU");
         let table = VariableTable::new(&model);
         assert_eq!(
@@ -127,7 +129,7 @@ fn fmpy_and_fmutool_accept_and_run_every_shipped_model() {
         return;
     };
     for path in shipped() {
-        let (model, fmu) = package(&path);
+        let (model, fmu) = package(&path, "fmpy");
         let (input, start) = drive_input(&model);
         let out = Command::new(&py)
             .args(["-c", PY])
@@ -143,5 +145,94 @@ fn fmpy_and_fmutool_accept_and_run_every_shipped_model() {
             String::from_utf8_lossy(&out.stdout),
             String::from_utf8_lossy(&out.stderr)
         );
+    }
+}
+
+const PY_SERIES: &str = r#"
+import sys
+import numpy as np
+from fmpy import simulate_fmu
+fmu, out, names = sys.argv[1], sys.argv[2], sys.argv[3].split(",")
+r = simulate_fmu(fmu, stop_time=0.02, output_interval=1e-4, output=names)
+np.savetxt(out, np.column_stack([r[n] for n in ["time"] + names]), delimiter=",")
+"#;
+
+/// A superelement model's FMU holds its matrix files in resources/ and, run by fmpy, gives the
+/// library's transient (the same solver on the same grid: to rounding).
+#[test]
+fn superelement_fmus_ship_their_matrices_and_fmpy_matches_the_library() {
+    let names = ["hsg_panel_u", "hsg_seat_a", "ac_p"];
+    for file in [
+        "benchmark_superelement.json",
+        "benchmark_superelement_dmig.json",
+    ] {
+        let path = root().join("models").join(file);
+        let (model, fmu) = package(&path, "superelement");
+        let mut zip = zip::ZipArchive::new(std::fs::File::open(&fmu).unwrap()).unwrap();
+        let files: Vec<String> = zip.file_names().map(String::from).collect();
+        let spec: gearbox_nvh::model::ModelFile =
+            serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        for f in gearbox_nvh::superelement::attach::files(&spec.superelements[0]) {
+            let name = format!("resources/{f}");
+            assert!(files.contains(&name), "{file}: {name} not in {files:?}");
+            let mut shipped = Vec::new();
+            std::io::Read::read_to_end(&mut zip.by_name(&name).unwrap(), &mut shipped).unwrap();
+            assert_eq!(
+                shipped,
+                std::fs::read(root().join("models").join(f)).unwrap()
+            );
+        }
+        let Some(py) = test_support::cli::venv_python(&root()) else {
+            continue;
+        };
+        let csv = fmu.with_extension("csv");
+        let out = Command::new(&py)
+            .args(["-c", PY_SERIES])
+            .arg(&fmu)
+            .arg(&csv)
+            .arg(names.join(","))
+            .output()
+            .expect("run python");
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let rows: Vec<Vec<f64>> = std::fs::read_to_string(&csv)
+            .unwrap()
+            .lines()
+            .map(|l| l.split(',').map(|x| x.trim().parse().unwrap()).collect())
+            .collect();
+        assert_eq!(rows.len(), 201);
+        let mut sim = gearbox_nvh::transient::Simulator::new(
+            &model,
+            &gearbox_nvh::transient::SolverOptions::from_model(&model),
+        )
+        .unwrap();
+        let specs = gearbox_nvh::transient::Simulator::output_specs(&model);
+        let idx: Vec<usize> = names
+            .iter()
+            .map(|n| specs.iter().position(|s| s.name == *n).unwrap())
+            .collect();
+        let mut worst = vec![0.0f64; names.len()];
+        let mut scale = vec![0.0f64; names.len()];
+        for row in rows.iter().skip(1) {
+            sim.advance_to(row[0]).unwrap();
+            for (j, &i) in idx.iter().enumerate() {
+                let lib = sim.outputs()[i];
+                worst[j] = worst[j].max((lib - row[j + 1]).abs());
+                scale[j] = scale[j].max(lib.abs());
+            }
+        }
+        for j in 0..names.len() {
+            assert!(scale[j] > 0.0, "{file}: {} stays zero", names[j]);
+            assert!(
+                worst[j] <= 1e-9 * scale[j],
+                "{file}: {}: fmpy and the library differ by {:e} (largest value {:e})",
+                names[j],
+                worst[j],
+                scale[j]
+            );
+        }
     }
 }

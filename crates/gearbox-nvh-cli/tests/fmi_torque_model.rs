@@ -57,6 +57,7 @@ fn torque_model_fmu_passes_fmpy_validation() {
         &FmuContents {
             model: &model,
             model_json: &json,
+            model_dir: None,
             library: &fmi_common::library_path(),
             licenses: None,
             excitation: None,

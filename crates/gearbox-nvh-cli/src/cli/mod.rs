@@ -79,8 +79,8 @@ pub fn load_model(path: Option<&Path>) -> Result<LoadedModel, String> {
                 .map_err(|e| format!("model file `{}`: cannot be read: {e}", p.display()))?;
             let text = String::from_utf8(bytes.clone())
                 .map_err(|_| format!("model file `{}`: not UTF-8 text", p.display()))?;
-            let model =
-                Model::from_json(&text, &p.display().to_string()).map_err(|e| e.to_string())?;
+            let model = Model::from_json_in(&text, &p.display().to_string(), p.parent())
+                .map_err(|e| e.to_string())?;
             Ok(LoadedModel {
                 model,
                 source: p.display().to_string(),

@@ -117,6 +117,7 @@ pub fn run(a: &PackageArgs) -> Result<(), String> {
         &FmuContents {
             model: &loaded.model,
             model_json: &text,
+            model_dir: a.model.as_deref().and_then(Path::parent),
             library: &library,
             licenses,
             excitation: excitation.as_ref().map(|(n, b)| (*n, b.as_slice())),

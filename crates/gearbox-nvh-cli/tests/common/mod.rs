@@ -23,6 +23,7 @@ pub fn package(
         &FmuContents {
             model,
             model_json,
+            model_dir: None,
             library: &test_support::fmi::library_path(),
             licenses: None,
             excitation,

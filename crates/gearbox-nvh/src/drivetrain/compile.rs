@@ -86,6 +86,7 @@ impl<'a> Builder<'a> {
             meshes: Vec::new(),
             bearings: Vec::new(),
             matrices: Vec::new(),
+            superelements: Vec::new(),
             operating: file.operating.clone(),
             acoustics: file.acoustics.clone(),
             solver: file.solver.clone(),
@@ -133,6 +134,7 @@ impl<'a> Builder<'a> {
         let (mass, inertia) = match kind {
             CoordinateKind::Translational => (Some(value), None),
             CoordinateKind::Rotational => (None, Some(value)),
+            CoordinateKind::Modal => (None, None),
         };
         self.origin.push((
             format!("coordinates[{}]", self.out.coordinates.len()),
@@ -161,6 +163,8 @@ impl<'a> Builder<'a> {
             coordinates: coords,
             stiffness: k,
             damping: None,
+            mass: None,
+            parameters: Vec::new(),
         });
     }
 
@@ -794,6 +798,8 @@ impl<'a> Builder<'a> {
             coordinates: coords,
             stiffness: expand(&m.stiffness),
             damping: m.damping.as_ref().map(expand),
+            mass: None,
+            parameters: Vec::new(),
         });
     }
 

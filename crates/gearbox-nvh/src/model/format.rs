@@ -29,6 +29,10 @@ pub struct ModelFile {
     /// matrices): what a single spring between two coordinates cannot express.
     #[serde(default)]
     pub matrices: Vec<MatrixElement>,
+    /// Reduced FE components (a housing) read from Matrix Market or DMIG files: resolved when
+    /// the model is loaded into coordinates (the DOFs) and one matrix element with mass.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub superelements: Vec<Superelement>,
     #[serde(default)]
     pub operating: Operating,
     pub acoustics: Option<Acoustics>,
@@ -44,6 +48,9 @@ pub enum CoordinateKind {
     Translational,
     /// Rotation in radians; needs `inertia` (kg m^2).
     Rotational,
+    /// A generalized coordinate (the amplitude of a component mode of a superelement): its mass
+    /// is in a matrix element, and springs, bearings, meshes and radiators cannot attach to it.
+    Modal,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -217,6 +224,102 @@ pub struct MatrixElement {
     pub stiffness: Vec<Vec<f64>>,
     /// Symmetric positive semi-definite; absent = zero (Rayleigh beta applies to `stiffness`).
     pub damping: Option<Vec<Vec<f64>>>,
+    /// Symmetric positive semi-definite mass block, added to the coordinates' own masses
+    /// (kg, kg m^2, kg m over translation-rotation pairs): the coupled mass of a superelement.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mass: Option<Vec<Vec<f64>>>,
+    /// Named parameters each block is proportional to (see [`ScaleParameter`]).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub parameters: Vec<ScaleParameter>,
+}
+
+/// A named parameter that one block of a matrix element is proportional to: `value` is what the
+/// block as written represents (e.g. the stiffness of the housing wall between seat and panel),
+/// and setting the parameter to `v` scales the block by `v / value`. This is how a reduced
+/// housing takes part in sweeps and variability studies.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScaleParameter {
+    pub name: String,
+    pub block: Block,
+    /// Positive, in `unit`.
+    pub value: f64,
+    /// One of `N/m`, `N.m/rad`, `kg`, `kg.m2`, `N.s/m`, `N.m.s/rad`, `1`.
+    pub unit: String,
+    #[serde(default)]
+    pub description: String,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Block {
+    Mass,
+    Stiffness,
+    Damping,
+}
+
+/// A reduced FE component (Craig-Bampton or another component mode synthesis) as the FE code
+/// exported it: a DOF map and mass, stiffness and optional damping matrices, in Matrix Market
+/// files or in one Nastran DMIG file. Paths are relative to the model file's directory.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Superelement {
+    /// `hsg` or `hsg_<something>`: prefixes the coordinates of its DOFs.
+    pub name: String,
+    /// The unit system of the files (required: FE models are often in mm, t, s, N).
+    pub units: Units,
+    /// CSV `node,component`, one line per row of the matrices.
+    pub dof_map: String,
+    pub matrix_market: Option<MatrixMarketFiles>,
+    pub dmig: Option<DmigFiles>,
+    /// Names for DOFs (the coordinates bearings, mounts, meshes and radiators attach to);
+    /// the others are `<name>_<node>_<x|y|z|rx|ry|rz>` and `<name>_q<point>` (modal).
+    #[serde(default)]
+    pub interface: Vec<InterfaceDof>,
+    #[serde(default)]
+    pub parameters: Vec<ScaleParameter>,
+}
+
+/// The file's units. The force unit must be the one mass, length and time make (`kg m/s^2 = N`,
+/// `t mm/s^2 = N`): a file in mixed units is refused rather than silently mis-scaled.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Units {
+    /// `m` or `mm`.
+    pub length: String,
+    /// `kg`, `t` or `g`.
+    pub mass: String,
+    /// `s`.
+    pub time: String,
+    /// `N`, `mN` or `kN`.
+    pub force: String,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MatrixMarketFiles {
+    pub mass: String,
+    pub stiffness: String,
+    pub damping: Option<String>,
+}
+
+/// One DMIG file and the names of its matrices (a punch file's `MAAX`, `KAAX`, `BAAX`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DmigFiles {
+    pub file: String,
+    pub mass: String,
+    pub stiffness: String,
+    pub damping: Option<String>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InterfaceDof {
+    pub node: u64,
+    /// 1-6 at a grid point, 0 at a scalar point.
+    pub component: u8,
+    pub name: String,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]

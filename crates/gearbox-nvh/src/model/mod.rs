@@ -40,25 +40,50 @@ impl Model {
             source: source.clone(),
             reason,
         })?;
-        Model::from_json(&text, &source)
+        Model::from_json_in(&text, &source, path.parent())
     }
 
     /// Parse and check JSON text; `source` names it in errors. A top-level `drivetrain` key
     /// makes it a drivetrain file, compiled into the generic model (`crate::drivetrain`).
+    /// Superelement files are read relative to the working directory.
     pub fn from_json(text: &str, source: &str) -> Result<Model, ModelError> {
+        Model::from_json_in(text, source, None)
+    }
+
+    /// [`Self::from_json`] for text from a file in `dir`: superelement files are relative to it.
+    pub fn from_json_in(text: &str, source: &str, dir: Option<&Path>) -> Result<Model, ModelError> {
         if crate::drivetrain::is_drivetrain(text) {
             return crate::drivetrain::model_from_json(text, source);
         }
         let spec: ModelFile = parse_json(text, source)?;
-        Model::new(spec, source)
+        Model::new_in(spec, source, dir)
     }
 
-    /// Check a model file built in code.
+    /// Check a model file built in code (superelement files relative to the working directory).
     pub fn new(spec: ModelFile, source: &str) -> Result<Model, ModelError> {
-        let mut errors = validate::check(&spec);
+        Model::new_in(spec, source, None)
+    }
+
+    /// Resolve the superelements (files relative to `dir`), then check.
+    pub fn new_in(
+        mut spec: ModelFile,
+        source: &str,
+        dir: Option<&Path>,
+    ) -> Result<Model, ModelError> {
+        let mut errors = crate::superelement::attach::resolve(&mut spec, dir);
+        if !errors.is_empty() {
+            return Err(ModelError::Invalid {
+                source: source.to_string(),
+                errors,
+            });
+        }
+        errors = validate::check(&spec);
         if errors.is_empty() {
             let (structure, problems) = Structure::assemble_checked(&spec);
             errors.extend(problems);
+            if errors.is_empty() {
+                errors.extend(singular_mass(&structure));
+            }
             // An ill-conditioned pair of matrices makes soft modes look rigid: say so first.
             if errors.is_empty() {
                 errors.extend(ill_conditioned(&structure));
@@ -154,6 +179,31 @@ fn strip_position(msg: &str) -> String {
     }
 }
 
+/// The mass matrix must be positive definite (every coordinate has inertia; a superelement's
+/// mass block may leave none out). Names the coordinate with the smallest diagonal share of
+/// the failing direction.
+fn singular_mass(s: &Structure) -> Vec<FieldError> {
+    if s.m.clone().cholesky().is_some() {
+        return Vec::new();
+    }
+    let eig = nalgebra::SymmetricEigen::new(s.m.clone());
+    let (k, min) = eig
+        .eigenvalues
+        .iter()
+        .enumerate()
+        .min_by(|a, b| a.1.total_cmp(b.1))
+        .map(|(k, v)| (k, *v))
+        .unwrap_or((0, 0.0));
+    let dominant = eig.eigenvectors.column(k).iamax();
+    vec![FieldError::new(
+        "coordinates",
+        format!(
+            "the mass matrix is not positive definite (eigenvalue {min:e}, its direction largest at coordinate {}): every coordinate needs mass, from itself or from a matrix element",
+            s.names.get(dominant).map_or("?", String::as_str)
+        ),
+    )]
+}
+
 /// Largest spread of the diagonal stiffness-to-mass ratios (squared frequency scales) that the
 /// rigid-body check below resolves: it calls an eigenvalue rigid below 1e-10 of the largest.
 const RATIO_SPREAD_MAX: f64 = 1e10;
@@ -178,6 +228,7 @@ fn ill_conditioned(s: &Structure) -> Vec<FieldError> {
         let mass = match s.kinds[j] {
             format::CoordinateKind::Translational => "mass",
             format::CoordinateKind::Rotational => "inertia",
+            format::CoordinateKind::Modal => "modal mass",
         };
         format!(
             "{} (stiffness {:e}, {mass} {:e}, ratio {r:e})",

@@ -27,6 +27,15 @@ pub enum Target {
     SoundSpeed,
     RadiatorArea(usize),
     ReceiverDistance(usize),
+    /// Matrix element `.0`, its scale parameter `.1`.
+    MatrixScale(usize, usize),
+}
+
+/// The units a scale parameter may declare.
+pub const SCALE_UNITS: [&str; 7] = ["N/m", "N.m/rad", "kg", "kg.m2", "N.s/m", "N.m.s/rad", "1"];
+
+pub fn scale_unit(unit: &str) -> Option<&'static str> {
+    SCALE_UNITS.iter().copied().find(|u| *u == unit)
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -166,9 +175,14 @@ pub fn parameters(model: &ModelFile) -> Vec<Parameter> {
         );
     }
     solver_parameters(&mut out);
+    // A superelement's DOFs have their mass in its matrix element (its scale parameters).
+    let own_mass = |c: &Coordinate| c.mass.or(c.inertia).is_some();
     for (i, c) in model.coordinates.iter().enumerate() {
+        if !own_mass(c) {
+            continue;
+        }
         out.push(match c.kind {
-            CoordinateKind::Translational => p(
+            CoordinateKind::Translational | CoordinateKind::Modal => p(
                 format!("{}_mass", c.name),
                 "kg",
                 format!("mass of coordinate {}", c.name),
@@ -181,6 +195,24 @@ pub fn parameters(model: &ModelFile) -> Vec<Parameter> {
                 Target::Inertia(i),
             ),
         });
+    }
+    for (i, e) in model.matrices.iter().enumerate() {
+        for (j, sp) in e.parameters.iter().enumerate() {
+            let text = if sp.description.is_empty() {
+                format!("{:?} of matrix element {}", sp.block, e.name).to_lowercase()
+            } else {
+                sp.description.clone()
+            };
+            out.push(
+                p(
+                    sp.name.clone(),
+                    scale_unit(&sp.unit).unwrap_or("1"),
+                    text,
+                    Target::MatrixScale(i, j),
+                )
+                .positive(),
+            );
+        }
     }
     for (i, s) in model.springs.iter().enumerate() {
         let unit = stiffness_unit(model, &s.from);
@@ -466,6 +498,7 @@ pub fn get(model: &ModelFile, target: Target) -> f64 {
         Target::SoundSpeed => acoustics(model).map_or(0.0, |a| a.sound_speed),
         Target::RadiatorArea(i) => acoustics(model).map_or(0.0, |a| a.radiators[i].area),
         Target::ReceiverDistance(i) => acoustics(model).map_or(0.0, |a| a.receivers[i].distance),
+        Target::MatrixScale(i, j) => model.matrices[i].parameters[j].value,
     }
 }
 
@@ -526,6 +559,7 @@ pub fn set(model: &mut ModelFile, target: Target, v: f64) {
         Target::SolverRtol => model.solver.rtol = v,
         Target::SolverAtol => model.solver.atol = v,
         Target::SolverMaxStep => model.solver.max_step = v,
+        Target::MatrixScale(i, j) => scale_block(&mut model.matrices[i], j, v),
         Target::Density
         | Target::SoundSpeed
         | Target::RadiatorArea(_)
@@ -541,6 +575,25 @@ pub fn set(model: &mut ModelFile, target: Target, v: f64) {
             }
         }
     }
+}
+
+/// Scale the block of parameter `j` by `v / value` and record `v`. Another parameter of the
+/// same block is scaled with it (both describe the block as it now is).
+fn scale_block(e: &mut MatrixElement, j: usize, v: f64) {
+    let sp = &e.parameters[j];
+    let (block, factor) = (sp.block, v / sp.value);
+    let data = match block {
+        Block::Mass => e.mass.as_mut(),
+        Block::Stiffness => Some(&mut e.stiffness),
+        Block::Damping => e.damping.as_mut(),
+    };
+    if let Some(rows) = data {
+        rows.iter_mut().flatten().for_each(|x| *x *= factor);
+    }
+    for other in e.parameters.iter_mut().filter(|o| o.block == block) {
+        other.value *= factor;
+    }
+    e.parameters[j].value = v;
 }
 
 fn set_mesh(m: &mut Mesh, f: MeshField, v: f64) {

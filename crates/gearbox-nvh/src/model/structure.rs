@@ -81,6 +81,9 @@ impl Structure {
             if let Some(d) = &e.damping {
                 add_block(&mut c_extra, &idx, d);
             }
+            if let Some(mb) = &e.mass {
+                add_block(&mut m, &idx, mb);
+            }
         }
         let kinds: Vec<CoordinateKind> = model.coordinates.iter().map(|c| c.kind).collect();
         let beta = model.rayleigh.beta;
@@ -295,6 +298,8 @@ fn mesh_row(
             let factor = |side: &GearSide, i: usize| match model.coordinates[i].kind {
                 CoordinateKind::Translational => 1.0,
                 CoordinateKind::Rotational => side.base_radius.unwrap_or(0.0),
+                // Refused by validation: a mesh acts at interface DOFs.
+                CoordinateKind::Modal => 0.0,
             };
             g[pinion] += factor(&mesh.pinion, pinion);
             g[gear] -= factor(&mesh.gear, gear);

@@ -169,6 +169,12 @@ fn check_coordinates(c: &mut Checker, model: &ModelFile) -> HashMap<String, Coor
         );
         return HashMap::new();
     }
+    let matrix_mass: HashSet<&str> = model
+        .matrices
+        .iter()
+        .filter(|e| e.mass.is_some())
+        .flat_map(|e| e.coordinates.iter().map(String::as_str))
+        .collect();
     let mut kinds = HashMap::new();
     for (i, q) in model.coordinates.iter().enumerate() {
         let p = format!("coordinates[{i}]");
@@ -179,33 +185,62 @@ fn check_coordinates(c: &mut Checker, model: &ModelFile) -> HashMap<String, Coor
                 "`ground` is reserved for the fixed frame",
             );
         }
-        let (needed, other, value, extra) = match q.kind {
-            CoordinateKind::Translational => ("mass", "inertia", q.mass, q.inertia),
-            CoordinateKind::Rotational => ("inertia", "mass", q.inertia, q.mass),
-        };
-        let (range, unit) = match q.kind {
-            CoordinateKind::Translational => (MASS_RANGE, "kg"),
-            CoordinateKind::Rotational => (INERTIA_RANGE, "kg.m2"),
-        };
-        match value {
-            Some(v) => {
-                c.positive(&format!("{p}.{needed}"), v);
-                c.physical(&format!("{p}.{needed}"), v, range, unit);
-            }
-            None => c.fail(
-                format!("{p}.{needed}"),
-                format!("missing: a {:?} coordinate needs `{needed}`", q.kind).to_lowercase(),
-            ),
-        }
-        if extra.is_some() {
-            c.fail(
-                format!("{p}.{other}"),
-                format!("not allowed on a {:?} coordinate", q.kind).to_lowercase(),
-            );
-        }
+        let with_mass = matrix_mass.contains(q.name.as_str());
+        check_own_mass(c, &p, q, with_mass);
         kinds.insert(q.name.clone(), q.kind);
     }
     kinds
+}
+
+/// A coordinate's own mass or inertia: required unless a matrix element gives it mass (a
+/// superelement's DOF), never on a modal coordinate (its mass is the element's).
+fn check_own_mass(c: &mut Checker, p: &str, q: &Coordinate, with_mass: bool) {
+    let (needed, other, value, extra) = match q.kind {
+        CoordinateKind::Translational => ("mass", "inertia", q.mass, q.inertia),
+        CoordinateKind::Rotational => ("inertia", "mass", q.inertia, q.mass),
+        CoordinateKind::Modal => {
+            for (field, v) in [("mass", q.mass), ("inertia", q.inertia)] {
+                if v.is_some() {
+                    c.fail(
+                        format!("{p}.{field}"),
+                        "not allowed on a modal coordinate (its mass is in the matrix element)",
+                    );
+                }
+            }
+            if !with_mass {
+                c.fail(
+                    format!("{p}.kind"),
+                    "a modal coordinate needs a matrix element with a mass block over it",
+                );
+            }
+            return;
+        }
+    };
+    let (range, unit) = match q.kind {
+        CoordinateKind::Rotational => (INERTIA_RANGE, "kg.m2"),
+        _ => (MASS_RANGE, "kg"),
+    };
+    match value {
+        Some(v) if with_mass => {
+            c.non_negative(&format!("{p}.{needed}"), v);
+            c.physical(&format!("{p}.{needed}"), v, (0.0, range.1), unit);
+        }
+        Some(v) => {
+            c.positive(&format!("{p}.{needed}"), v);
+            c.physical(&format!("{p}.{needed}"), v, range, unit);
+        }
+        None if with_mass => {}
+        None => c.fail(
+            format!("{p}.{needed}"),
+            format!("missing: a {:?} coordinate needs `{needed}`", q.kind).to_lowercase(),
+        ),
+    }
+    if extra.is_some() {
+        c.fail(
+            format!("{p}.{other}"),
+            format!("not allowed on a {:?} coordinate", q.kind).to_lowercase(),
+        );
+    }
 }
 
 fn check_unique_names(c: &mut Checker, model: &ModelFile) {
@@ -237,6 +272,9 @@ fn check_unique_names(c: &mut Checker, model: &ModelFile) {
     }
     for (i, x) in model.matrices.iter().enumerate() {
         add(c, &x.name, format!("matrices[{i}].name"));
+        for (j, sp) in x.parameters.iter().enumerate() {
+            add(c, &sp.name, format!("matrices[{i}].parameters[{j}].name"));
+        }
     }
     if let Some(a) = &model.acoustics {
         for (i, x) in a.radiators.iter().enumerate() {
@@ -261,6 +299,11 @@ fn check_coordinate_ref(
         }
     } else if !coords.contains_key(name) {
         c.fail(path, format!("unknown coordinate `{name}`"));
+    } else if coords.get(name) == Some(&CoordinateKind::Modal) {
+        c.fail(
+            path,
+            format!("`{name}` is a modal coordinate of a superelement, not an interface DOF: attach to a grid point's DOF (component 1-6) that the superelement keeps"),
+        );
     }
 }
 
@@ -477,7 +520,10 @@ fn check_matrix_element(
     }
     let mut seen = HashSet::new();
     for (j, name) in e.coordinates.iter().enumerate() {
-        check_coordinate_ref(c, &format!("{p}.coordinates[{j}]"), name, coords, true);
+        // A matrix element is where modal coordinates live.
+        if coords.get(name.as_str()) != Some(&CoordinateKind::Modal) {
+            check_coordinate_ref(c, &format!("{p}.coordinates[{j}]"), name, coords, true);
+        }
         if name != GROUND && !seen.insert(name.as_str()) {
             c.fail(
                 format!("{p}.coordinates[{j}]"),
@@ -493,6 +539,35 @@ fn check_matrix_element(
     );
     if let Some(d) = &e.damping {
         check_block(c, &format!("{p}.damping"), d, e.coordinates.len());
+    }
+    if let Some(m) = &e.mass {
+        check_block(c, &format!("{p}.mass"), m, e.coordinates.len());
+    }
+    for (j, sp) in e.parameters.iter().enumerate() {
+        let q = format!("{p}.parameters[{j}]");
+        c.element_name(&format!("{q}.name"), &sp.name, &PREFIXES);
+        c.positive(&format!("{q}.value"), sp.value);
+        if super::params::scale_unit(&sp.unit).is_none() {
+            c.fail(
+                format!("{q}.unit"),
+                format!(
+                    "`{}` is not one of {}",
+                    sp.unit,
+                    super::params::SCALE_UNITS.join(", ")
+                ),
+            );
+        }
+        let present = match sp.block {
+            Block::Mass => e.mass.is_some(),
+            Block::Stiffness => true,
+            Block::Damping => e.damping.is_some(),
+        };
+        if !present {
+            c.fail(
+                format!("{q}.block"),
+                format!("the element has no {:?} block", sp.block).to_lowercase(),
+            );
+        }
     }
 }
 

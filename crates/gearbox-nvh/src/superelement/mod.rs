@@ -7,6 +7,7 @@
 //! A DOF is a component 1-6 of a grid point (an interface DOF kept at a bearing seat, mount or
 //! force input) or a scalar point, component 0 (a modal coordinate of the fixed-interface modes).
 
+pub mod attach;
 pub mod dmig;
 pub mod dofmap;
 pub mod mtx;

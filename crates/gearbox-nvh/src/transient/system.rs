@@ -141,6 +141,13 @@ pub struct System {
     pub names: Vec<String>,
     pub m_diag: Vec<f64>,
     minv: Vec<f64>,
+    /// Row-major `M^-1` when the mass matrix is not diagonal (a superelement's coupled mass);
+    /// `minv` is then unused.
+    minv_full: Option<Vec<f64>>,
+    /// Row-major `M` when not diagonal.
+    m_full: Option<Vec<f64>>,
+    /// `M r`: the momentum of the rigid rotation per rad/s of the input.
+    m_ratio: Vec<f64>,
     /// Row-major n x n.
     k_s: Vec<f64>,
     c_s: Vec<f64>,
@@ -291,6 +298,17 @@ impl System {
             v
         };
         let m_diag: Vec<f64> = (0..n).map(|i| s.m[(i, i)]).collect();
+        let diagonal = (0..n).all(|i| (0..n).all(|j| i == j || s.m[(i, j)] == 0.0));
+        let m_full = (!diagonal).then(|| row_major(&s.m));
+        // Validated models have a positive-definite mass matrix; the diagonal is the fallback.
+        let minv_full = m_full
+            .as_ref()
+            .and_then(|_| s.m.clone().cholesky())
+            .map(|ch| row_major(&ch.inverse()));
+        let m_ratio = (&s.m * nalgebra::DVector::from_vec(s.ratio.clone()))
+            .iter()
+            .copied()
+            .collect();
         let op = &spec.operating;
         let nm = meshes.len();
         System {
@@ -298,6 +316,9 @@ impl System {
             names: s.names.clone(),
             minv: m_diag.iter().map(|m| 1.0 / m).collect(),
             m_diag,
+            minv_full,
+            m_full,
+            m_ratio,
             k_s: row_major(&k_s),
             c_s: row_major(&s.c_s),
             inputs: Inputs {
@@ -560,9 +581,9 @@ impl System {
             p_ext -= tl * v[out];
             let alpha = self.inputs.speed.rate(t) * (PI / 30.0);
             if alpha != 0.0 {
-                for (i, r) in self.ratio.iter().enumerate() {
-                    if *r != 0.0 {
-                        let fi = -self.m_diag[i] * r * alpha;
+                for (i, mr) in self.m_ratio.iter().enumerate() {
+                    if *mr != 0.0 {
+                        let fi = -mr * alpha;
                         f[i] += fi;
                         p_ext += fi * v[i];
                     }
@@ -594,6 +615,7 @@ impl System {
             }
         }
         let mut p_struct = 0.0;
+        let diagonal = self.minv_full.is_none();
         for (i, fi) in f.iter_mut().enumerate() {
             let (kr, cr) = (&self.k_s[i * n..(i + 1) * n], &self.c_s[i * n..(i + 1) * n]);
             let mut kq = 0.0;
@@ -603,7 +625,19 @@ impl System {
                 cv += c * vj;
             }
             p_struct += v[i] * cv;
-            *fi = self.minv[i] * (*fi - kq - cv);
+            let net = *fi - kq - cv;
+            *fi = if diagonal { self.minv[i] * net } else { net };
+        }
+        if let Some(minv) = &self.minv_full {
+            // Coupled mass: the forces go to dy[..n] (free until v is copied back), then
+            // dy[n..2n] = M^-1 f. No allocation.
+            let (head, tail) = dy.split_at_mut(n);
+            head.copy_from_slice(&tail[..n]);
+            for (i, a) in tail[..n].iter_mut().enumerate() {
+                let row = &minv[i * n..(i + 1) * n];
+                *a = row.iter().zip(head.iter()).map(|(m, f)| m * f).sum();
+            }
+            head.copy_from_slice(v);
         }
         if let Some(it) = self.layout.theta {
             dy[it] = self.omega(t);
@@ -724,7 +758,11 @@ impl System {
         let mut e = 0.0;
         for i in 0..n {
             let kq: f64 = (0..n).map(|j| self.k_s[i * n + j] * q[j]).sum();
-            e += 0.5 * (self.m_diag[i] * v[i] * v[i] + q[i] * kq);
+            let mv = match &self.m_full {
+                Some(m) => (0..n).map(|j| m[i * n + j] * v[j]).sum(),
+                None => self.m_diag[i] * v[i],
+            };
+            e += 0.5 * (v[i] * mv + q[i] * kq);
         }
         for j in 0..self.meshes.len() {
             let s = self.mesh_state(j, t, y);
@@ -776,24 +814,31 @@ impl System {
             ));
         }
         let n = self.layout.n;
-        let mut a = DMatrix::zeros(2 * n, 2 * n);
-        let mut b = DMatrix::zeros(2 * n, self.meshes.len());
-        for i in 0..n {
-            a[(i, n + i)] = 1.0;
-            for j in 0..n {
-                a[(n + i, j)] = -self.minv[i] * self.k_s[i * n + j];
-                a[(n + i, n + j)] = -self.minv[i] * self.c_s[i * n + j];
-            }
-        }
+        let nm = self.meshes.len();
+        let mut k = DMatrix::from_row_slice(n, n, &self.k_s);
+        let mut c = DMatrix::from_row_slice(n, n, &self.c_s);
+        let mut g = DMatrix::zeros(n, nm);
         for (jm, m) in self.meshes.iter().enumerate() {
             for &(i, gi) in &m.g {
-                b[(n + i, jm)] = self.minv[i] * gi;
+                g[(i, jm)] = gi;
                 for &(j, gj) in &m.g {
-                    a[(n + i, j)] -= self.minv[i] * m.k_mean * gi * gj;
-                    a[(n + i, n + j)] -= self.minv[i] * m.c_m * gi * gj;
+                    k[(i, j)] += m.k_mean * gi * gj;
+                    c[(i, j)] += m.c_m * gi * gj;
                 }
             }
         }
+        let minv = match &self.minv_full {
+            Some(full) => DMatrix::from_row_slice(n, n, full),
+            None => DMatrix::from_diagonal(&nalgebra::DVector::from_column_slice(&self.minv)),
+        };
+        let mut a = DMatrix::zeros(2 * n, 2 * n);
+        let mut b = DMatrix::zeros(2 * n, nm);
+        for i in 0..n {
+            a[(i, n + i)] = 1.0;
+        }
+        a.view_mut((n, 0), (n, n)).copy_from(&(-&minv * k));
+        a.view_mut((n, n), (n, n)).copy_from(&(-&minv * c));
+        b.view_mut((n, 0), (n, nm)).copy_from(&(&minv * g));
         Ok((a, b))
     }
 
@@ -894,7 +939,7 @@ impl System {
         }
         let rigid = self
             .torque
-            .map(|_| nalgebra::DVector::from_fn(n, |i, _| self.m_diag[i] * self.ratio[i]));
+            .map(|_| nalgebra::DVector::from_vec(self.m_ratio.clone()));
         let contacts: Vec<Contact> = self
             .bearings
             .iter()

@@ -1,0 +1,497 @@
+//! Superelements in models (docs/superelement.md): the benchmark's housing brought in as a
+//! reduced superelement reproduces the lumped benchmark, and a housing reduced by Craig-Bampton
+//! here (a chain of masses, reduced to its seat and panel DOFs and fixed-interface modes)
+//! reproduces the full model it was reduced from: natural frequencies (exact with every mode
+//! kept, within 1 % below the cut-off with a truncated basis), the transient with the coupled
+//! mass matrix, and the frequency response.
+
+mod common;
+
+use common::*;
+use gearbox_nvh::analysis::harmonic::{direct, mesh_order_load};
+use gearbox_nvh::analysis::modes::Modes;
+use gearbox_nvh::benchmark;
+use gearbox_nvh::model::Model;
+use gearbox_nvh::transient::{Simulator, SolverOptions};
+use nalgebra::{DMatrix, SymmetricEigen};
+use serde_json::json;
+use std::f64::consts::PI;
+use std::path::{Path, PathBuf};
+
+const MODELS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/");
+
+fn load(name: &str) -> Model {
+    Model::load(&Path::new(MODELS).join(name)).unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+fn the_benchmark_with_its_housing_as_a_superelement_reproduces_every_row() {
+    let lumped = benchmark::run(&Model::benchmark(), |_| {}).unwrap();
+    for file in [
+        "benchmark_superelement.json",
+        "benchmark_superelement_dmig.json",
+    ] {
+        let model = load(file);
+        let s = model.structure();
+        let r = Model::benchmark().structure();
+        assert_eq!(s.names, r.names, "{file}: coordinates in the lumped order");
+        assert!((&s.m - &r.m).amax() <= 1e-12 * r.m.amax(), "{file}: M");
+        assert!(
+            (&s.k_s - &r.k_s).amax() <= 1e-12 * r.k_s.amax(),
+            "{file}: K"
+        );
+        let rows = benchmark::run(&model, |_| {}).unwrap();
+        assert_eq!(rows.len(), lumped.len());
+        for (a, b) in rows.iter().zip(&lumped) {
+            assert_eq!(a.id, b.id);
+            assert!(a.pass, "{file}: row {} fails: {}", a.id, a.computed);
+            let tol = 1e-9 * b.computed.abs().max(1e-9);
+            assert!(
+                (a.computed - b.computed).abs() <= tol,
+                "{file}: row {}: {} against the lumped {}",
+                a.id,
+                a.computed,
+                b.computed
+            );
+        }
+    }
+}
+
+#[test]
+fn the_wall_stiffness_parameter_scales_the_superelement() {
+    let model = load("benchmark_superelement.json");
+    assert_eq!(model.parameter("hsg_k34"), Some(4.0e8));
+    let stiffer = model.with_parameter("hsg_k34", 6.0e8).unwrap();
+    let lumped = Model::benchmark().with_parameter("hsg_k34", 6.0e8).unwrap();
+    let (a, b) = (stiffer.structure().k_s, lumped.structure().k_s);
+    assert!((&a - &b).amax() <= 1e-12 * b.amax());
+    assert_eq!(stiffer.parameter("hsg_k34"), Some(6.0e8));
+    assert!(model.with_parameter("hsg_k34", -1.0).is_err());
+}
+
+/// A housing chain: seat (boundary), `n` inner masses, panel (boundary); springs between
+/// neighbours. Full mass and stiffness over [seat, inner..., panel].
+struct Chain {
+    masses: Vec<f64>,
+    springs: Vec<f64>,
+}
+
+impl Chain {
+    fn new(n: usize) -> Chain {
+        let mut masses = vec![12.0];
+        masses.extend((0..n).map(|i| 0.4 + 0.05 * i as f64));
+        masses.push(25.0);
+        let springs = (0..=n).map(|i| 3.0e9 * (1.0 + 0.1 * i as f64)).collect();
+        Chain { masses, springs }
+    }
+
+    fn matrices(&self) -> (DMatrix<f64>, DMatrix<f64>) {
+        let n = self.masses.len();
+        let m = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(self.masses.clone()));
+        let mut k = DMatrix::zeros(n, n);
+        for (i, &ki) in self.springs.iter().enumerate() {
+            k[(i, i)] += ki;
+            k[(i + 1, i + 1)] += ki;
+            k[(i, i + 1)] -= ki;
+            k[(i + 1, i)] -= ki;
+        }
+        (m, k)
+    }
+
+    /// The benchmark with this chain as its housing, lumped: coordinates `hsg_c<i>` inside.
+    fn lumped_model(&self) -> Model {
+        benchmark_with(|v| {
+            let n = self.masses.len();
+            let mut coords: Vec<serde_json::Value> =
+                v["coordinates"].as_array().unwrap()[..2].to_vec();
+            let mut springs: Vec<serde_json::Value> = vec![
+                v["springs"][0].clone(),
+                v["springs"][1].clone(),
+                json!({"name": "hsg_k4", "from": "hsg_panel", "to": "ground", "stiffness": 1.5e8}),
+            ];
+            let name = |i: usize| match i {
+                0 => "hsg_seat".to_string(),
+                i if i == n - 1 => "hsg_panel".to_string(),
+                i => format!("hsg_c{i}"),
+            };
+            for (i, m) in self.masses.iter().enumerate() {
+                coords.push(json!({"name": name(i), "kind": "translational", "mass": m}));
+            }
+            for (i, k) in self.springs.iter().enumerate() {
+                springs.push(json!({"name": format!("hsg_s{i}"), "from": name(i), "to": name(i + 1), "stiffness": k}));
+            }
+            v["coordinates"] = json!(coords);
+            v["springs"] = json!(springs);
+        })
+    }
+}
+
+/// Craig-Bampton reduction to the first and last DOF and the first `modes` fixed-interface
+/// modes: returns `(M_r, K_r)` over [seat, panel, q_1..q_modes] and the fixed-interface
+/// frequencies kept (Hz).
+fn craig_bampton(
+    m: &DMatrix<f64>,
+    k: &DMatrix<f64>,
+    modes: usize,
+) -> (DMatrix<f64>, DMatrix<f64>, Vec<f64>) {
+    let n = m.nrows();
+    let inner: Vec<usize> = (1..n - 1).collect();
+    let bound = [0, n - 1];
+    let sub = |a: &DMatrix<f64>, r: &[usize], c: &[usize]| {
+        DMatrix::from_fn(r.len(), c.len(), |i, j| a[(r[i], c[j])])
+    };
+    let (mii, kii, kib) = (
+        sub(m, &inner, &inner),
+        sub(k, &inner, &inner),
+        sub(k, &inner, &bound),
+    );
+    // Mass-normalised fixed-interface modes (M_ii is diagonal here: scale to unit mass).
+    let s = mii.map_diagonal(|x| 1.0 / x.sqrt());
+    let sm = DMatrix::from_diagonal(&s);
+    let eig = SymmetricEigen::new(&sm * &kii * &sm);
+    let mut order: Vec<usize> = (0..inner.len()).collect();
+    order.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]));
+    let phi = DMatrix::from_fn(inner.len(), modes, |i, j| {
+        (&sm * eig.eigenvectors.column(order[j]))[i]
+    });
+    let psi = -kii.clone().lu().solve(&kib).unwrap();
+    let nr = 2 + modes;
+    let mut t = DMatrix::zeros(n, nr);
+    t[(0, 0)] = 1.0;
+    t[(n - 1, 1)] = 1.0;
+    for (a, &i) in inner.iter().enumerate() {
+        for b in 0..2 {
+            t[(i, b)] = psi[(a, b)];
+        }
+        for j in 0..modes {
+            t[(i, 2 + j)] = phi[(a, j)];
+        }
+    }
+    let freqs = (0..modes)
+        .map(|j| eig.eigenvalues[order[j]].sqrt() / (2.0 * PI))
+        .collect();
+    (t.transpose() * m * &t, t.transpose() * k * &t, freqs)
+}
+
+fn write_mtx(path: &Path, a: &DMatrix<f64>) {
+    let mut text = format!(
+        "%%MatrixMarket matrix coordinate real symmetric\n{} {} {}\n",
+        a.nrows(),
+        a.ncols(),
+        a.nrows() * (a.nrows() + 1) / 2
+    );
+    for j in 0..a.ncols() {
+        for i in j..a.nrows() {
+            text += &format!(
+                "{} {} {:.17e}\n",
+                i + 1,
+                j + 1,
+                0.5 * (a[(i, j)] + a[(j, i)])
+            );
+        }
+    }
+    std::fs::write(path, text).unwrap();
+}
+
+/// The benchmark with the chain housing as a Craig-Bampton superelement of `modes` modes, its
+/// files written to a temporary directory.
+fn reduced_model(chain: &Chain, modes: usize, tag: &str) -> (Model, Vec<f64>) {
+    let (m, k) = chain.matrices();
+    let (mr, kr, freqs) = craig_bampton(&m, &k, modes);
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("se_chain_{tag}"));
+    std::fs::create_dir_all(&dir).unwrap();
+    write_mtx(&dir.join("m.mtx"), &mr);
+    write_mtx(&dir.join("k.mtx"), &kr);
+    let mut dofs = "node,component\n3,1\n4,1\n".to_string();
+    for j in 0..modes {
+        dofs += &format!("{},0\n", 101 + j);
+    }
+    std::fs::write(dir.join("dofs.csv"), dofs).unwrap();
+    let mut v: serde_json::Value =
+        serde_json::from_str(gearbox_nvh::model::BENCHMARK_JSON).unwrap();
+    v["coordinates"] = json!(v["coordinates"].as_array().unwrap()[..2].to_vec());
+    v["springs"] = json!([
+        v["springs"][0].clone(),
+        v["springs"][1].clone(),
+        {"name": "hsg_k4", "from": "hsg_panel", "to": "ground", "stiffness": 1.5e8}
+    ]);
+    v["superelements"] = json!([{
+        "name": "hsg",
+        "units": {"length": "m", "mass": "kg", "time": "s", "force": "N"},
+        "dof_map": "dofs.csv",
+        "matrix_market": {"mass": "m.mtx", "stiffness": "k.mtx"},
+        "interface": [
+            {"node": 3, "component": 1, "name": "hsg_seat"},
+            {"node": 4, "component": 1, "name": "hsg_panel"}
+        ]
+    }]);
+    let model = Model::from_json_in(&v.to_string(), "reduced chain", Some(&dir))
+        .unwrap_or_else(|e| panic!("{e}"));
+    (model, freqs)
+}
+
+fn frequencies(model: &Model) -> Vec<f64> {
+    Modes::compute(&model.structure()).frequencies_hz()
+}
+
+#[test]
+fn a_craig_bampton_housing_with_every_mode_has_the_full_models_frequencies() {
+    let chain = Chain::new(12);
+    let full = frequencies(&chain.lumped_model());
+    let (reduced, _) = reduced_model(&chain, 12, "all");
+    let red = frequencies(&reduced);
+    assert_eq!(full.len(), red.len());
+    for (a, b) in full.iter().zip(&red) {
+        assert!((a - b).abs() <= 1e-8 * a, "full {a} Hz, reduced {b} Hz");
+    }
+}
+
+#[test]
+fn a_truncated_craig_bampton_housing_is_within_one_percent_below_the_cut_off() {
+    let chain = Chain::new(12);
+    let full = frequencies(&chain.lumped_model());
+    let (reduced, kept) = reduced_model(&chain, 4, "four");
+    let red = frequencies(&reduced);
+    // The usual rule: system modes up to about half the highest kept fixed-interface mode.
+    let cut_off = 0.5 * kept[kept.len() - 1];
+    let below: Vec<(f64, f64)> = full
+        .iter()
+        .zip(&red)
+        .filter(|(a, _)| **a < cut_off)
+        .map(|(a, b)| (*a, *b))
+        .collect();
+    assert!(below.len() >= 5, "{} modes below {cut_off} Hz", below.len());
+    for (a, b) in below {
+        assert!(
+            b >= a * (1.0 - 1e-12),
+            "a reduced basis is stiffer: {b} < {a}"
+        );
+        println!("full {a:.3} Hz reduced {b:.3} Hz ({:.2e})", (b - a) / a);
+        assert!((b - a) / a <= 0.01, "full {a} Hz, reduced {b} Hz");
+    }
+}
+
+#[test]
+fn the_coupled_mass_transient_matches_the_full_model_and_the_frequency_response() {
+    let chain = Chain::new(6);
+    let full = chain.lumped_model();
+    let (reduced, _) = reduced_model(&chain, 6, "transient");
+    assert!(
+        reduced.structure().m[(2, 4)] != 0.0,
+        "the Craig-Bampton mass couples the seat to the modes"
+    );
+    let omega = 2.0 * PI * 23.0 * 3000.0 / 60.0;
+    let panel = |model: &Model| {
+        let mut sim = Simulator::new(model, &SolverOptions::default()).unwrap();
+        sim.advance_to(0.25).unwrap();
+        harmonic_amplitude(&mut sim, output_index(model, "hsg_panel_u"), omega, 20, 32).unwrap()
+    };
+    let fd = |model: &Model| {
+        let s = model.structure();
+        let q = direct(&s, omega, &mesh_order_load(model.spec(), &s, 1, omega));
+        q[s.index_of("hsg_panel").unwrap()].norm()
+    };
+    let (td_full, td_red, fd_red) = (panel(&full), panel(&reduced), fd(&reduced));
+    println!("full {td_full:e} reduced {td_red:e} frequency domain {fd_red:e}");
+    // Same equations in other coordinates: the solver's tolerance apart (measured 4e-16).
+    assert!(((td_red - td_full) / td_full).abs() < 1e-8);
+    // The transient's fitted amplitude against the direct solve (measured 2e-10).
+    assert!(((td_red - fd_red) / fd_red).abs() < 1e-6);
+    assert!(((fd(&full) - fd_red) / fd_red).abs() < 1e-9);
+}
+
+/// The reduced chain's files in a fresh directory, and a model text over them that `edit`
+/// changes; the error text of loading it.
+fn refused(tag: &str, edit: impl FnOnce(&mut serde_json::Value, &Path)) -> String {
+    let (_, _) = reduced_model(&Chain::new(3), 2, tag);
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("se_chain_{tag}"));
+    let mut v: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(Path::new(MODELS).join("benchmark_superelement.json")).unwrap(),
+    )
+    .unwrap();
+    v["superelements"][0]["dof_map"] = json!("dofs.csv");
+    v["superelements"][0]["matrix_market"] = json!({"mass": "m.mtx", "stiffness": "k.mtx"});
+    v["superelements"][0]["parameters"] = json!([]);
+    edit(&mut v, &dir);
+    match Model::from_json_in(&v.to_string(), "bad model", Some(&dir)) {
+        Ok(_) => panic!("{tag}: accepted"),
+        Err(e) => e.to_string(),
+    }
+}
+
+/// Replace the mass file by `text`.
+fn mass_file(v: &mut serde_json::Value, dir: &Path, text: &str) {
+    std::fs::write(dir.join("bad_mass.mtx"), text).unwrap();
+    v["superelements"][0]["matrix_market"]["mass"] = json!("bad_mass.mtx");
+}
+
+/// The free housing's two DOFs from the DMIG `text` (t-mm-s-N), its stiffness named `k`.
+fn dmig_file(v: &mut serde_json::Value, dir: &Path, text: &str, k: &str) {
+    std::fs::write(dir.join("h.pch"), text).unwrap();
+    std::fs::write(dir.join("two.csv"), "node,component\n3,1\n4,1\n").unwrap();
+    let se = &mut v["superelements"][0];
+    se["dof_map"] = json!("two.csv");
+    se["matrix_market"] = json!(null);
+    se["units"] = json!({"length": "mm", "mass": "t", "time": "s", "force": "N"});
+    se["dmig"] = json!({"file": "h.pch", "mass": "MAAX", "stiffness": k});
+}
+
+fn assert_says(text: &str, parts: &[&str]) {
+    for p in parts {
+        assert!(text.contains(p), "`{p}` not in: {text}");
+    }
+}
+
+#[test]
+fn bad_superelements_are_refused_with_the_field_file_and_reason() {
+    let punch = || {
+        std::fs::read_to_string(Path::new(MODELS).join("superelement/housing_free_mm.pch")).unwrap()
+    };
+    type Edit<'a> = Box<dyn Fn(&mut serde_json::Value, &Path) + 'a>;
+    let cases: Vec<(&str, Edit, &[&str])> = vec![
+        (
+            "name",
+            Box::new(|v, _| v["superelements"][0]["name"] = json!("Housing")),
+            &[
+                "superelements[0].name",
+                "`Housing` must be a lower-case identifier starting with one of geo_",
+            ],
+        ),
+        (
+            "modal_spring",
+            Box::new(|v, _| {
+                v["springs"][2]["from"] = json!("hsg_q101");
+            }),
+            &[
+                "springs[2].from",
+                "`hsg_q101` is a modal coordinate",
+                "not an interface DOF",
+            ],
+        ),
+        (
+            "unknown_dof",
+            Box::new(|v, _| {
+                v["superelements"][0]["interface"][1]["node"] = json!(7);
+            }),
+            &[
+                "superelements[0].interface[1]",
+                "grid 7 component 1 is not a DOF",
+                "dofs.csv",
+            ],
+        ),
+        (
+            "mixed_units",
+            Box::new(|v, _| {
+                v["superelements"][0]["units"]["length"] = json!("mm");
+            }),
+            &["superelements[0].units", "mixed units", "kg mm/s^2"],
+        ),
+        (
+            "bad_unit",
+            Box::new(|v, _| {
+                v["superelements"][0]["units"]["mass"] = json!("lb");
+            }),
+            &[
+                "superelements[0].units",
+                "mass unit `lb` is not one of kg, t, g",
+            ],
+        ),
+        (
+            "short_map",
+            Box::new(|v, dir| {
+                std::fs::write(dir.join("short.csv"), "node,component\n3,1\n4,1\n101,0\n").unwrap();
+                v["superelements"][0]["dof_map"] = json!("short.csv");
+            }),
+            &[
+                "superelements[0]",
+                "the mass matrix is 4x4, the DOF map lists 3 DOFs",
+                "m.mtx",
+            ],
+        ),
+        (
+            "asymmetric",
+            Box::new(|v, dir| {
+                mass_file(v, dir, "%%MatrixMarket matrix coordinate real general\n4 4 5\n1 1 12\n2 2 25\n3 3 1\n4 4 1\n1 2 0.5\n");
+            }),
+            &[
+                "superelements[0]",
+                "the mass matrix is not symmetric",
+                "grid 3 component 1",
+                "grid 4 component 1",
+            ],
+        ),
+        (
+            "indefinite",
+            Box::new(|v, dir| {
+                mass_file(v, dir, "%%MatrixMarket matrix coordinate real symmetric\n4 4 4\n1 1 12\n2 2 -25\n3 3 1\n4 4 1\n");
+            }),
+            &[
+                "the mass matrix is not positive semi-definite",
+                "grid 4 component 1",
+            ],
+        ),
+        (
+            "missing",
+            Box::new(|v, _| {
+                v["superelements"][0]["matrix_market"]["stiffness"] = json!("nothere.mtx");
+            }),
+            &[
+                "superelements[0].matrix_market.stiffness",
+                "nothere.mtx",
+                "No such file",
+            ],
+        ),
+        (
+            "both",
+            Box::new(|v, _| {
+                v["superelements"][0]["dmig"] =
+                    json!({"file": "x.pch", "mass": "MAAX", "stiffness": "KAAX"});
+            }),
+            &["superelements[0]", "not both"],
+        ),
+        (
+            "neither",
+            Box::new(|v, _| {
+                v["superelements"][0]["matrix_market"] = json!(null);
+            }),
+            &["superelements[0]", "the matrices are missing"],
+        ),
+        (
+            "dmig_name",
+            Box::new(|v, dir| dmig_file(v, dir, &punch(), "KZZX")),
+            &[
+                "superelements[0].dmig.stiffness",
+                "h.pch has no DMIG matrix `KZZX` (it has: MAAX, KAAX)",
+            ],
+        ),
+        (
+            "dmig_card",
+            Box::new(|v, dir| {
+                dmig_file(v, dir, &punch().replace("4.0D+05\n", "4.0Q+05\n"), "KAAX")
+            }),
+            &[
+                "superelements[0].dmig.file",
+                "h.pch, line 11",
+                "`4.0Q+05` is not a number",
+            ],
+        ),
+        (
+            "param_unit",
+            Box::new(|v, _| {
+                v["superelements"][0]["parameters"] = json!([{"name": "hsg_kw", "block": "stiffness", "value": 1.0, "unit": "lbf/in"}]);
+            }),
+            &["parameters[0].unit", "`lbf/in` is not one of"],
+        ),
+        (
+            "param_block",
+            Box::new(|v, _| {
+                v["superelements"][0]["parameters"] =
+                    json!([{"name": "hsg_cw", "block": "damping", "value": 1.0, "unit": "N.s/m"}]);
+            }),
+            &["parameters[0].block", "the element has no damping block"],
+        ),
+    ];
+    for (tag, edit, parts) in cases {
+        assert_says(&refused(tag, edit), parts);
+    }
+}
