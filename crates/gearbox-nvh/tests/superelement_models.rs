@@ -10,6 +10,7 @@ mod common;
 use common::*;
 use gearbox_nvh::analysis::harmonic::{direct, mesh_order_load};
 use gearbox_nvh::analysis::modes::Modes;
+use gearbox_nvh::analysis::sweep::OrderEvaluator;
 use gearbox_nvh::benchmark;
 use gearbox_nvh::model::Model;
 use gearbox_nvh::transient::{Simulator, SolverOptions};
@@ -133,7 +134,7 @@ fn craig_bampton(
     m: &DMatrix<f64>,
     k: &DMatrix<f64>,
     modes: usize,
-) -> (DMatrix<f64>, DMatrix<f64>, Vec<f64>) {
+) -> (DMatrix<f64>, DMatrix<f64>, Vec<f64>, DMatrix<f64>) {
     let n = m.nrows();
     let inner: Vec<usize> = (1..n - 1).collect();
     let bound = [0, n - 1];
@@ -170,7 +171,7 @@ fn craig_bampton(
     let freqs = (0..modes)
         .map(|j| eig.eigenvalues[order[j]].sqrt() / (2.0 * PI))
         .collect();
-    (t.transpose() * m * &t, t.transpose() * k * &t, freqs)
+    (t.transpose() * m * &t, t.transpose() * k * &t, freqs, t)
 }
 
 fn write_mtx(path: &Path, a: &DMatrix<f64>) {
@@ -197,11 +198,23 @@ fn write_mtx(path: &Path, a: &DMatrix<f64>) {
 /// files written to a temporary directory.
 fn reduced_model(chain: &Chain, modes: usize, tag: &str) -> (Model, Vec<f64>) {
     let (m, k) = chain.matrices();
-    let (mr, kr, freqs) = craig_bampton(&m, &k, modes);
+    let (mr, kr, freqs, t) = craig_bampton(&m, &k, modes);
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("se_chain_{tag}"));
     std::fs::create_dir_all(&dir).unwrap();
     write_mtx(&dir.join("m.mtx"), &mr);
     write_mtx(&dir.join("k.mtx"), &kr);
+    // The output transformation: chain DOF 3 (inner mass `hsg_c3`) from the reduced DOFs,
+    // the row of the Craig-Bampton transformation (static shapes and fixed-interface modes).
+    let row = t.rows(3, 1).into_owned();
+    let mut otm = format!(
+        "%%MatrixMarket matrix array real general\n1 {}\n",
+        row.ncols()
+    );
+    for v in row.iter() {
+        otm += &format!("{v:.17e}\n");
+    }
+    std::fs::write(dir.join("otm.mtx"), otm).unwrap();
+    std::fs::write(dir.join("out_dofs.csv"), "node,component\n53,1\n").unwrap();
     let mut dofs = "node,component\n3,1\n4,1\n".to_string();
     for j in 0..modes {
         dofs += &format!("{},0\n", 101 + j);
@@ -223,7 +236,9 @@ fn reduced_model(chain: &Chain, modes: usize, tag: &str) -> (Model, Vec<f64>) {
         "interface": [
             {"node": 3, "component": 1, "name": "hsg_seat"},
             {"node": 4, "component": 1, "name": "hsg_panel"}
-        ]
+        ],
+        "outputs": {"dof_map": "out_dofs.csv", "matrix": "otm.mtx",
+            "names": [{"node": 53, "component": 1, "name": "hsg_mid"}]}
     }]);
     let model = Model::from_json_in(&v.to_string(), "reduced chain", Some(&dir))
         .unwrap_or_else(|e| panic!("{e}"));
@@ -292,6 +307,36 @@ fn the_coupled_mass_transient_matches_the_full_model_and_the_frequency_response(
         q[s.index_of("hsg_panel").unwrap()].norm()
     };
     let (td_full, td_red, fd_red) = (panel(&full), panel(&reduced), fd(&reduced));
+    // The recovered inner point against the full model's coordinate there, in the transient
+    // (same grid, same solver) and in the frequency domain (the sweep's evaluator).
+    let mut a = Simulator::new(&full, &SolverOptions::default()).unwrap();
+    let mut b = Simulator::new(&reduced, &SolverOptions::default()).unwrap();
+    let (ia, ib) = (
+        output_index(&full, "hsg_c3_a"),
+        output_index(&reduced, "hsg_mid_a"),
+    );
+    let mut worst: f64 = 0.0;
+    let mut largest: f64 = 0.0;
+    for k in 1..=400 {
+        let t = k as f64 * 1e-4;
+        a.advance_to(t).unwrap();
+        b.advance_to(t).unwrap();
+        let (x, y) = (a.outputs()[ia], b.outputs()[ib]);
+        worst = worst.max((x - y).abs());
+        largest = largest.max(x.abs());
+    }
+    println!("recovered acceleration: worst {worst:e} of {largest:e}");
+    // Measured 1.7e-10 of the largest.
+    assert!(largest > 0.0 && worst <= 1e-8 * largest);
+    let full_eval = OrderEvaluator::new(&full, 1);
+    let red_eval = OrderEvaluator::new(&reduced, 1);
+    for rpm in [1200.0, 3000.0, 5500.0] {
+        let (_, qf) = full_eval.response(rpm);
+        let (_, qr) = red_eval.response(rpm);
+        let x = qf[full.structure().index_of("hsg_c3").unwrap()];
+        let y = red_eval.point_amplitudes(&qr)[0];
+        assert!((x - y).norm() <= 1e-9 * x.norm(), "{rpm} rpm: {x} vs {y}");
+    }
     println!("full {td_full:e} reduced {td_red:e} frequency domain {fd_red:e}");
     // Same equations in other coordinates: the solver's tolerance apart (measured 4e-16).
     assert!(((td_red - td_full) / td_full).abs() < 1e-8);
@@ -312,6 +357,7 @@ fn refused(tag: &str, edit: impl FnOnce(&mut serde_json::Value, &Path)) -> Strin
     v["superelements"][0]["dof_map"] = json!("dofs.csv");
     v["superelements"][0]["matrix_market"] = json!({"mass": "m.mtx", "stiffness": "k.mtx"});
     v["superelements"][0]["parameters"] = json!([]);
+    v["superelements"][0]["outputs"] = json!(null);
     edit(&mut v, &dir);
     match Model::from_json_in(&v.to_string(), "bad model", Some(&dir)) {
         Ok(_) => panic!("{tag}: accepted"),
@@ -348,7 +394,35 @@ fn bad_superelements_are_refused_with_the_field_file_and_reason() {
         std::fs::read_to_string(Path::new(MODELS).join("superelement/housing_free_mm.pch")).unwrap()
     };
     type Edit<'a> = Box<dyn Fn(&mut serde_json::Value, &Path) + 'a>;
+    let outputs = |v: &mut serde_json::Value, dir: &Path, rows: &str, otm: &str| {
+        std::fs::write(dir.join("bad_rows.csv"), rows).unwrap();
+        std::fs::write(dir.join("bad_otm.mtx"), otm).unwrap();
+        v["superelements"][0]["outputs"] =
+            json!({"dof_map": "bad_rows.csv", "matrix": "bad_otm.mtx"});
+    };
     let cases: Vec<(&str, Edit, &[&str])> = vec![
+        (
+            "otm_shape",
+            Box::new(move |v, dir| {
+                let otm = "%%MatrixMarket matrix array real general\n1 3\n1\n0\n0\n";
+                outputs(v, dir, "node,component\n53,1\n", otm)
+            }),
+            &[
+                "superelements[0].outputs.matrix",
+                "bad_otm.mtx is 1x3; it must be 1x4",
+            ],
+        ),
+        (
+            "otm_modal_row",
+            Box::new(move |v, dir| {
+                let otm = "%%MatrixMarket matrix array real general\n1 4\n1\n0\n0\n0\n";
+                outputs(v, dir, "node,component\n53,0\n", otm)
+            }),
+            &[
+                "superelements[0].outputs.dof_map",
+                "scalar point 53 is not a displacement",
+            ],
+        ),
         (
             "name",
             Box::new(|v, _| v["superelements"][0]["name"] = json!("Housing")),
@@ -494,4 +568,68 @@ fn bad_superelements_are_refused_with_the_field_file_and_reason() {
     for (tag, edit, parts) in cases {
         assert_says(&refused(tag, edit), parts);
     }
+}
+
+/// The free housing plus one modal coordinate that nothing couples to: an oscillator of
+/// `f_hz` whose damping is the superelement's modal damping `md` alone (no Rayleigh).
+fn with_uncoupled_mode(tag: &str, f_hz: f64, md: serde_json::Value) -> Result<Model, String> {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("se_mode_{tag}"));
+    std::fs::create_dir_all(&dir).unwrap();
+    let w2 = (2.0 * PI * f_hz).powi(2);
+    let m = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![12.0, 25.0, 1.0]));
+    let k = DMatrix::from_row_slice(3, 3, &[4e8, -4e8, 0.0, -4e8, 4e8, 0.0, 0.0, 0.0, w2]);
+    write_mtx(&dir.join("m.mtx"), &m);
+    write_mtx(&dir.join("k.mtx"), &k);
+    std::fs::write(dir.join("dofs.csv"), "node,component\n3,1\n4,1\n101,0\n").unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(Path::new(MODELS).join("benchmark_superelement.json")).unwrap(),
+    )
+    .unwrap();
+    v["rayleigh"] = json!({"alpha": 0.0, "beta": 0.0});
+    let se = &mut v["superelements"][0];
+    se["dof_map"] = json!("dofs.csv");
+    se["matrix_market"] = json!({"mass": "m.mtx", "stiffness": "k.mtx"});
+    se["modal_damping"] = md;
+    se["outputs"] = json!(null);
+    Model::from_json_in(&v.to_string(), tag, Some(&dir)).map_err(|e| e.to_string())
+}
+
+#[test]
+fn modal_damping_gives_each_fixed_interface_mode_its_ratio() {
+    for (tag, md) in [
+        ("one", json!({"ratio": 0.037})),
+        ("each", json!({"ratios": [0.037]})),
+    ] {
+        let model = with_uncoupled_mode(tag, 900.0, md).unwrap();
+        let modes = Modes::compute(&model.structure());
+        let f = modes.frequencies_hz();
+        let j = (0..f.len())
+            .min_by(|&a, &b| (f[a] - 900.0).abs().total_cmp(&(f[b] - 900.0).abs()))
+            .unwrap();
+        assert!((f[j] - 900.0).abs() < 1e-9 * 900.0, "{tag}: {} Hz", f[j]);
+        assert!(
+            (modes.damping_ratio[j] - 0.037).abs() < 1e-12,
+            "{tag}: zeta {}",
+            modes.damping_ratio[j]
+        );
+        // The other modes keep no damping: the ratio acts on the modal coordinate only.
+        for (i, z) in modes.damping_ratio.iter().enumerate() {
+            if i != j {
+                assert!(z.abs() < 1e-12, "{tag}: mode {i} has zeta {z}");
+            }
+        }
+    }
+    let refused = |md, parts: &[&str]| {
+        let e = with_uncoupled_mode("bad", 900.0, md).unwrap_err();
+        assert_says(&e, parts);
+    };
+    refused(
+        json!({"ratios": [0.01, 0.02]}),
+        &["modal_damping.ratios", "2 ratios for 1 modal coordinates"],
+    );
+    refused(
+        json!({"ratio": 1.5}),
+        &["modal_damping.ratio", "in [0, 1), got 1.5"],
+    );
+    refused(json!({}), &["modal_damping", "give either `ratio`"]);
 }

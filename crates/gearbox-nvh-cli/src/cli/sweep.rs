@@ -4,7 +4,7 @@ use super::manifest::{write_manifest, RunRecord};
 use super::plot::{line_plot, LinePlot};
 use super::{load_model, write_file};
 use clap::Args;
-use gearbox_nvh::analysis::sweep::sweep;
+use gearbox_nvh::analysis::sweep::{sweep, OrderEvaluator};
 use serde_json::json;
 use std::fmt::Write;
 use std::path::PathBuf;
@@ -25,7 +25,8 @@ pub struct SweepArgs {
     /// Evenly spaced speeds before peak refinement.
     #[arg(long, default_value_t = 501)]
     pub points: usize,
-    /// CSV of rpm, frequency, panel u/v/a and level (with a manifest beside it).
+    /// CSV of rpm, frequency, panel u/v/a and level, then the displacement amplitude of every
+    /// output point (`<point>_u`; a superelement's recovered outputs), with a manifest beside it.
     #[arg(long, value_name = "CSV")]
     pub out: Option<PathBuf>,
     /// PNG of level against speed with the mode crossings marked.
@@ -67,13 +68,30 @@ pub fn run(a: &SweepArgs) -> Result<(), String> {
     }
     let mut outputs = Vec::new();
     if let Some(path) = &a.out {
-        let mut csv = String::from("rpm,frequency_hz,u_m,v_m_s,a_m_s2,spl_db\n");
+        let mut csv = String::from("rpm,frequency_hz,u_m,v_m_s,a_m_s2,spl_db");
+        let spec = loaded.model.spec();
+        for pt in &spec.points {
+            let unit = match pt.kind {
+                gearbox_nvh::model::format::CoordinateKind::Rotational => "rad",
+                _ => "m",
+            };
+            let _ = write!(csv, ",{}_u_{unit}", pt.name);
+        }
+        csv.push('\n');
+        let evaluator = OrderEvaluator::new(&loaded.model, a.order);
         for p in &sw.points {
-            let _ = writeln!(
+            let _ = write!(
                 csv,
                 "{},{},{},{},{},{}",
                 p.rpm, p.frequency_hz, p.u, p.v, p.a, p.spl_db
             );
+            if !spec.points.is_empty() {
+                let (_, q) = evaluator.response(p.rpm);
+                for z in evaluator.point_amplitudes(&q) {
+                    let _ = write!(csv, ",{}", z.norm());
+                }
+            }
+            csv.push('\n');
         }
         write_file(path, &csv)?;
         outputs.push(path.as_path());

@@ -6,6 +6,8 @@ use super::harmonic::{direct, mesh_order_load};
 use super::mesh_frequency;
 use super::modes::Modes;
 use crate::model::{Model, Structure};
+use nalgebra::DVector;
+use num_complex::Complex64;
 use std::f64::consts::PI;
 
 /// Response of one operating point.
@@ -52,6 +54,11 @@ impl<'a> OrderEvaluator<'a> {
     }
 
     pub fn at(&self, rpm: f64) -> OrderPoint {
+        self.response(rpm).0
+    }
+
+    /// The operating point and the complex amplitudes of the coordinates there.
+    pub fn response(&self, rpm: f64) -> (OrderPoint, DVector<Complex64>) {
         let f = mesh_frequency(f64::from(self.order), self.teeth, rpm);
         let omega = 2.0 * PI * f;
         let spec = self.model.spec();
@@ -60,14 +67,35 @@ impl<'a> OrderEvaluator<'a> {
         let u = q[self.watched].norm();
         let spl_db = receiver_pressure(spec, &self.structure, &q, omega, 0)
             .map_or(f64::NAN, |p| spl_of_peak(p.norm()));
-        OrderPoint {
+        let point = OrderPoint {
             rpm,
             frequency_hz: f,
             u,
             v: omega * u,
             a: omega * omega * u,
             spl_db,
-        }
+        };
+        (point, q)
+    }
+
+    /// Complex displacement amplitude of each output point of the model for the coordinate
+    /// amplitudes `q` (of [`Self::response`]).
+    pub fn point_amplitudes(&self, q: &DVector<Complex64>) -> Vec<Complex64> {
+        self.model
+            .spec()
+            .points
+            .iter()
+            .map(|p| {
+                p.terms
+                    .iter()
+                    .filter_map(|t| {
+                        self.structure
+                            .index_of(&t.coordinate)
+                            .map(|i| q[i] * t.factor)
+                    })
+                    .sum()
+            })
+            .collect()
     }
 
     /// Speed at which this order crosses each natural frequency, rpm.

@@ -87,6 +87,7 @@ impl<'a> Builder<'a> {
             bearings: Vec::new(),
             matrices: Vec::new(),
             superelements: Vec::new(),
+            points: Vec::new(),
             operating: file.operating.clone(),
             acoustics: file.acoustics.clone(),
             solver: file.solver.clone(),

@@ -33,6 +33,10 @@ pub struct ModelFile {
     /// the model is loaded into coordinates (the DOFs) and one matrix element with mass.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub superelements: Vec<Superelement>,
+    /// Output points recovered from the coordinates (a superelement's output transformation
+    /// matrix, or written by hand): transient outputs `<point>_u`, `_v`, `_a`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub points: Vec<OutputPoint>,
     #[serde(default)]
     pub operating: Operating,
     pub acoustics: Option<Acoustics>,
@@ -278,6 +282,46 @@ pub struct Superelement {
     pub interface: Vec<InterfaceDof>,
     #[serde(default)]
     pub parameters: Vec<ScaleParameter>,
+    /// Viscous damping of the modal coordinates (the fixed-interface modes), added to the
+    /// damping matrix: `c_ii = 2 zeta_i omega_i m_ii` with `omega_i^2 = k_ii / m_ii`.
+    pub modal_damping: Option<ModalDamping>,
+    /// Recovered output points (see [`SuperelementOutputs`]).
+    pub outputs: Option<SuperelementOutputs>,
+}
+
+/// Damping ratios of a superelement's modes: one for all (`ratio`) or one per modal coordinate
+/// in the DOF map's order (`ratios`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModalDamping {
+    pub ratio: Option<f64>,
+    pub ratios: Option<Vec<f64>>,
+}
+
+/// A point whose displacement is a fixed combination of coordinates, `u = sum factor_i q_i`
+/// (a row of an output transformation matrix: a mode shape at an output node and the
+/// interface DOFs' static shapes).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputPoint {
+    pub name: String,
+    /// `translational` (m) or `rotational` (rad).
+    pub kind: CoordinateKind,
+    pub terms: Vec<Projection>,
+}
+
+/// A superelement's output transformation matrix: rows are the output DOFs listed in
+/// `dof_map` (components 1-6), columns the superelement's DOFs in its DOF map's order, in the
+/// superelement's units.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SuperelementOutputs {
+    pub dof_map: String,
+    /// Matrix Market, rows x DOFs.
+    pub matrix: String,
+    /// Output point names; the others are `<superelement>_out<node>_<x|y|z|rx|ry|rz>`.
+    #[serde(default)]
+    pub names: Vec<InterfaceDof>,
 }
 
 /// The file's units. The force unit must be the one mass, length and time make (`kg m/s^2 = N`,

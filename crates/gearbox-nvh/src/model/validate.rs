@@ -127,6 +127,9 @@ pub fn check(model: &ModelFile) -> Vec<FieldError> {
     for (i, b) in model.bearings.iter().enumerate() {
         check_bearing(&mut c, &format!("bearings[{i}]"), b, &coords);
     }
+    for (i, pt) in model.points.iter().enumerate() {
+        check_point(&mut c, &format!("points[{i}]"), pt, &coords);
+    }
     for (i, e) in model.matrices.iter().enumerate() {
         check_matrix_element(&mut c, &format!("matrices[{i}]"), e, &coords);
     }
@@ -269,6 +272,9 @@ fn check_unique_names(c: &mut Checker, model: &ModelFile) {
     }
     for (i, x) in model.bearings.iter().enumerate() {
         add(c, &x.name, format!("bearings[{i}].name"));
+    }
+    for (i, x) in model.points.iter().enumerate() {
+        add(c, &x.name, format!("points[{i}].name"));
     }
     for (i, x) in model.matrices.iter().enumerate() {
         add(c, &x.name, format!("matrices[{i}].name"));
@@ -500,6 +506,36 @@ fn check_operating_refs(c: &mut Checker, op: &Operating, coords: &HashMap<String
                 c.fail(p, format!("`{name}` must be a rotational coordinate"));
             }
         }
+    }
+}
+
+/// An output point: a name of the rules, a displacement kind, known coordinates (modal ones
+/// included: that is what mode shapes at output nodes are) and finite factors.
+fn check_point(
+    c: &mut Checker,
+    p: &str,
+    pt: &OutputPoint,
+    coords: &HashMap<String, CoordinateKind>,
+) {
+    c.element_name(&format!("{p}.name"), &pt.name, &PREFIXES);
+    if pt.kind == CoordinateKind::Modal {
+        c.fail(
+            format!("{p}.kind"),
+            "an output point is `translational` or `rotational`",
+        );
+    }
+    if pt.terms.is_empty() {
+        c.fail(format!("{p}.terms"), "at least one term is needed");
+    }
+    for (j, t) in pt.terms.iter().enumerate() {
+        let q = format!("{p}.terms[{j}]");
+        if !coords.contains_key(&t.coordinate) {
+            c.fail(
+                format!("{q}.coordinate"),
+                format!("unknown coordinate `{}`", t.coordinate),
+            );
+        }
+        c.finite(&format!("{q}.factor"), t.factor);
     }
 }
 

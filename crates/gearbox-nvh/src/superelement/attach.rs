@@ -6,7 +6,8 @@
 
 use super::{dmig, dofmap, mtx, Dof, Matrices, ReadError};
 use crate::model::format::{
-    Coordinate, CoordinateKind, MatrixElement, ModelFile, Superelement, Units,
+    Coordinate, CoordinateKind, MatrixElement, ModalDamping, ModelFile, OutputPoint, Projection,
+    Superelement, SuperelementOutputs, Units,
 };
 use crate::model::validate::PREFIXES;
 use crate::model::FieldError;
@@ -22,9 +23,10 @@ pub fn resolve(spec: &mut ModelFile, dir: Option<&Path>) -> Vec<FieldError> {
     for (i, se) in std::mem::take(&mut spec.superelements).iter().enumerate() {
         let path = format!("superelements[{i}]");
         match expand(se, dir, &path) {
-            Ok((coordinates, element)) => {
+            Ok((coordinates, element, points)) => {
                 spec.coordinates.extend(coordinates);
                 spec.matrices.push(element);
+                spec.points.extend(points);
             }
             Err(e) => errors.extend(e),
         }
@@ -42,10 +44,13 @@ pub fn files(se: &Superelement) -> Vec<&str> {
     if let Some(d) = &se.dmig {
         out.push(d.file.as_str());
     }
+    if let Some(o) = &se.outputs {
+        out.extend([o.dof_map.as_str(), o.matrix.as_str()]);
+    }
     out
 }
 
-type Expanded = (Vec<Coordinate>, MatrixElement);
+type Expanded = (Vec<Coordinate>, MatrixElement, Vec<OutputPoint>);
 
 fn expand(se: &Superelement, dir: Option<&Path>, path: &str) -> Result<Expanded, Vec<FieldError>> {
     check_name(&se.name).map_err(|r| vec![FieldError::new(format!("{path}.name"), r)])?;
@@ -61,7 +66,31 @@ fn expand(se: &Superelement, dir: Option<&Path>, path: &str) -> Result<Expanded,
             .collect::<Vec<_>>()
     })?;
     let names = coordinate_names(se, &matrices.dofs, path)?;
-    Ok(to_model(se, &matrices, names, scale))
+    let (coordinates, mut element) = to_model(se, &matrices, names, scale);
+    if let Some(md) = &se.modal_damping {
+        add_modal_damping(
+            &mut element,
+            &matrices.dofs,
+            md,
+            &format!("{path}.modal_damping"),
+        )?;
+    }
+    let points = match &se.outputs {
+        Some(o) => {
+            let p = format!("{path}.outputs");
+            output_points(
+                se,
+                o,
+                dir,
+                &matrices.dofs,
+                &element.coordinates,
+                scale[0],
+                &p,
+            )?
+        }
+        None => Vec::new(),
+    };
+    Ok((coordinates, element, points))
 }
 
 /// The name prefixes every coordinate: a lower-case identifier starting with a prefix of the
@@ -239,12 +268,171 @@ fn coordinate_names(
         .collect())
 }
 
+/// `c_ii += 2 zeta_i sqrt(k_ii m_ii)` on every modal coordinate. The modal block must be
+/// diagonal in mass and stiffness (the fixed-interface modes of a Craig-Bampton reduction):
+/// otherwise a ratio per coordinate is not a ratio per mode.
+fn add_modal_damping(
+    e: &mut MatrixElement,
+    dofs: &[Dof],
+    md: &ModalDamping,
+    path: &str,
+) -> Result<(), Vec<FieldError>> {
+    let fail = |p: String, r: String| Err(vec![FieldError::new(p, r)]);
+    let modal: Vec<usize> = (0..dofs.len())
+        .filter(|&i| dofs[i].component == 0)
+        .collect();
+    let ratios: Vec<f64> = match (md.ratio, &md.ratios) {
+        (Some(z), None) => vec![z; modal.len()],
+        (None, Some(list)) if list.len() == modal.len() => list.clone(),
+        (None, Some(list)) => {
+            return fail(
+                format!("{path}.ratios"),
+                format!(
+                    "{} ratios for {} modal coordinates (scalar points of the DOF map)",
+                    list.len(),
+                    modal.len()
+                ),
+            )
+        }
+        _ => {
+            return fail(
+                path.into(),
+                "give either `ratio` (all modes) or `ratios` (one per modal coordinate)".into(),
+            )
+        }
+    };
+    if modal.is_empty() {
+        return fail(
+            path.into(),
+            "the DOF map has no modal coordinate (scalar point, component 0) to damp".into(),
+        );
+    }
+    for (j, z) in ratios.iter().enumerate() {
+        if !z.is_finite() || *z < 0.0 || *z >= 1.0 {
+            let p = if md.ratio.is_some() {
+                format!("{path}.ratio")
+            } else {
+                format!("{path}.ratios[{j}]")
+            };
+            return fail(p, format!("a damping ratio is in [0, 1), got {z}"));
+        }
+    }
+    let mass = e.mass.as_ref().expect("a superelement has a mass block");
+    let k = &e.stiffness;
+    for &a in &modal {
+        for &b in &modal {
+            let (m_ab, k_ab) = (mass[a][b].abs(), k[a][b].abs());
+            let coupled = a != b
+                && (m_ab > 1e-9 * (mass[a][a] * mass[b][b]).sqrt()
+                    || k_ab > 1e-9 * (k[a][a] * k[b][b]).sqrt());
+            if coupled {
+                return fail(path.into(), format!("the modal block is not diagonal ({} and {} are coupled): modal damping needs the fixed-interface modes of a Craig-Bampton reduction", dofs[a], dofs[b]));
+            }
+        }
+    }
+    let n = dofs.len();
+    let c = e.damping.get_or_insert_with(|| vec![vec![0.0; n]; n]);
+    for (&i, z) in modal.iter().zip(&ratios) {
+        c[i][i] += 2.0 * z * (k[i][i] * mass[i][i]).sqrt();
+    }
+    Ok(())
+}
+
+/// The rows of the output transformation matrix as output points over the superelement's
+/// coordinates, in SI: `u_out = L_out T (S^-1 q)` (the matrix maps file-unit DOFs to file-unit
+/// outputs).
+fn output_points(
+    se: &Superelement,
+    o: &SuperelementOutputs,
+    dir: Option<&Path>,
+    dofs: &[Dof],
+    coordinates: &[String],
+    length: f64,
+    path: &str,
+) -> Result<Vec<OutputPoint>, Vec<FieldError>> {
+    let at = |field: &str, r: String| vec![FieldError::new(format!("{path}.{field}"), r)];
+    let rows_text = read(dir, &o.dof_map).map_err(|e| at("dof_map", e.to_string()))?;
+    let rows = dofmap::read(&rows_text, &o.dof_map).map_err(|e| at("dof_map", e.to_string()))?;
+    if let Some(d) = rows.iter().find(|d| d.component == 0) {
+        return Err(at(
+            "dof_map",
+            format!(
+                "{}: {d} is not a displacement an output can be (components 1-6)",
+                o.dof_map
+            ),
+        ));
+    }
+    let text = read(dir, &o.matrix).map_err(|e| at("matrix", e.to_string()))?;
+    let t = mtx::read_rectangular(&text, &o.matrix).map_err(|e| at("matrix", e.to_string()))?;
+    if t.nrows() != rows.len() || t.ncols() != dofs.len() {
+        return Err(at("matrix", format!(
+            "{} is {}x{}; it must be {}x{} (one row per output DOF of {}, one column per DOF of {})",
+            o.matrix, t.nrows(), t.ncols(), rows.len(), dofs.len(), o.dof_map, se.dof_map
+        )));
+    }
+    if let Some(k) = t.iter().position(|v| !v.is_finite()) {
+        let (i, j) = (k % t.nrows(), k / t.nrows());
+        return Err(at(
+            "matrix",
+            format!(
+                "{}: the entry at ({}, {}) is not finite",
+                o.matrix, rows[i], dofs[j]
+            ),
+        ));
+    }
+    let mut named: HashMap<Dof, &str> = HashMap::new();
+    for (j, f) in o.names.iter().enumerate() {
+        let d = Dof {
+            node: f.node,
+            component: f.component,
+        };
+        if !rows.contains(&d) {
+            return Err(at(
+                &format!("names[{j}]"),
+                format!("{d} is not an output DOF of {}", o.dof_map),
+            ));
+        }
+        named.insert(d, &f.name);
+    }
+    let translational = |d: &Dof| (1..=3).contains(&d.component);
+    let scale = |d: &Dof| if translational(d) { length } else { 1.0 };
+    Ok(rows
+        .iter()
+        .enumerate()
+        .map(|(i, d)| OutputPoint {
+            name: named.get(d).map_or_else(
+                || {
+                    format!(
+                        "{}_out{}_{}",
+                        se.name,
+                        d.node,
+                        COMPONENTS[usize::from(d.component) - 1]
+                    )
+                },
+                |n| n.to_string(),
+            ),
+            kind: if translational(d) {
+                CoordinateKind::Translational
+            } else {
+                CoordinateKind::Rotational
+            },
+            terms: (0..dofs.len())
+                .filter(|&j| t[(i, j)] != 0.0)
+                .map(|j| Projection {
+                    coordinate: coordinates[j].clone(),
+                    factor: t[(i, j)] * scale(d) / scale(&dofs[j]),
+                })
+                .collect(),
+        })
+        .collect())
+}
+
 fn to_model(
     se: &Superelement,
     m: &Matrices,
     names: Vec<String>,
     [l, _, t, f]: [f64; 4],
-) -> Expanded {
+) -> (Vec<Coordinate>, MatrixElement) {
     // A DOF's displacement and generalised force scales: translation in length, force in
     // force; rotation and modal amplitude in 1, moment (energy per unit) in force x length.
     let (s, g): (Vec<f64>, Vec<f64>) = m

@@ -9,7 +9,17 @@ use nalgebra_sparse::io::load_coo_from_matrix_market_str;
 
 /// The square matrix of a Matrix Market text, dense.
 pub fn read(text: &str, source: &str) -> Result<DMatrix<f64>, ReadError> {
-    prescan(text, source)?;
+    read_shaped(text, source, true)
+}
+
+/// A real matrix of any shape (an output transformation matrix: output rows by DOF columns),
+/// dense; each side within `MAX_DOFS`.
+pub fn read_rectangular(text: &str, source: &str) -> Result<DMatrix<f64>, ReadError> {
+    read_shaped(text, source, false)
+}
+
+fn read_shaped(text: &str, source: &str, square: bool) -> Result<DMatrix<f64>, ReadError> {
+    prescan(text, source, square)?;
     let coo = load_coo_from_matrix_market_str::<f64>(text).map_err(|e| {
         ReadError::new(
             source,
@@ -28,7 +38,7 @@ pub fn read(text: &str, source: &str) -> Result<DMatrix<f64>, ReadError> {
 /// size line of integers describing a square matrix within `MAX_DOFS`, no more entries claimed
 /// than there are lines, and coordinate indices within the size. (The reader would allocate what
 /// a header claims, and it panics on an index too large for an integer.)
-fn prescan(text: &str, source: &str) -> Result<(), ReadError> {
+fn prescan(text: &str, source: &str, square: bool) -> Result<(), ReadError> {
     let err = |line: usize, r: String| Err(ReadError::new(source, Some(line), r));
     let banner = text.lines().next().unwrap_or("").to_ascii_lowercase();
     if banner.contains("complex") {
@@ -55,16 +65,16 @@ fn prescan(text: &str, source: &str) -> Result<(), ReadError> {
         );
     };
     let (n, m) = (numbers[0], numbers[1]);
-    if n != m {
+    if square && n != m {
         return err(
             line,
             format!("the matrix is {n}x{m}; a superelement matrix is square"),
         );
     }
-    if n > MAX_DOFS {
+    if n.max(m) > MAX_DOFS {
         return err(
             line,
-            format!("{n} rows, more than the {MAX_DOFS} DOFs a superelement may have"),
+            format!("{n}x{m}: more than the {MAX_DOFS} DOFs a superelement may have"),
         );
     }
     if !coordinate {
@@ -83,11 +93,16 @@ fn prescan(text: &str, source: &str) -> Result<(), ReadError> {
     }
     for (line, l) in lines {
         let mut t = l.split_whitespace();
-        for what in ["row", "column"] {
+        for (what, size) in [("row", n), ("column", m)] {
             let tok = t.next().unwrap_or("");
             match tok.parse::<usize>() {
-                Ok(k) if (1..=n).contains(&k) => {}
-                _ => return err(line, format!("{what} index `{tok}` is not within 1..{n}")),
+                Ok(k) if (1..=size).contains(&k) => {}
+                _ => {
+                    return err(
+                        line,
+                        format!("{what} index `{tok}` is not within 1..{size}"),
+                    )
+                }
             }
         }
     }

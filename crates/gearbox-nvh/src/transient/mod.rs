@@ -301,11 +301,12 @@ impl Simulator {
                 inertia: None,
                 speed_output: None,
             };
-            let rot = c.kind == crate::model::format::CoordinateKind::Rotational;
-            let (u, uv, ua) = if rot {
-                ("rad", "rad/s", "rad/s2")
-            } else {
-                ("m", "m/s", "m/s2")
+            use crate::model::format::CoordinateKind as K;
+            let (u, uv, ua) = match c.kind {
+                K::Rotational => ("rad", "rad/s", "rad/s2"),
+                K::Translational => ("m", "m/s", "m/s2"),
+                // The amplitude of a mode shape normalised in the FE code's way.
+                K::Modal => ("1", "1/s", "1/s2"),
             };
             v.push(real(
                 &format!("{}_u", c.name),
@@ -439,6 +440,25 @@ impl Simulator {
                         "force of mesh {} over the mean force of group {group}",
                         spec.meshes[*j].name
                     ),
+                ));
+            }
+        }
+        for pt in &spec.points {
+            let rot = pt.kind == crate::model::format::CoordinateKind::Rotational;
+            let units = if rot {
+                ["rad", "rad/s", "rad/s2"]
+            } else {
+                ["m", "m/s", "m/s2"]
+            };
+            for (suffix, (unit, what)) in ["u", "v", "a"].iter().zip(units.iter().zip([
+                "displacement",
+                "velocity",
+                "acceleration",
+            ])) {
+                v.push(real(
+                    &format!("{}_{suffix}", pt.name),
+                    unit,
+                    &format!("{what} of output point {} (recovered)", pt.name),
                 ));
             }
         }
@@ -1207,6 +1227,12 @@ impl Simulator {
                     1.0
                 });
             }
+        }
+        for terms in &self.sys.points {
+            let sum = |x: &[f64]| terms.iter().map(|&(i, c)| c * x[i]).sum::<f64>();
+            push(sum(&y[..n]));
+            push(sum(&y[n..2 * n]));
+            push(sum(&f[n..2 * n]));
         }
     }
 

@@ -163,6 +163,8 @@ pub struct System {
     pub shafts: Vec<Shaft>,
     /// Load-sharing groups: name and member meshes.
     pub groups: Vec<(String, Vec<usize>)>,
+    /// Output points: `(coordinate, factor)` terms (a held coordinate contributes nothing).
+    pub points: Vec<Vec<(usize, f64)>>,
     pub inputs: Inputs,
     /// Contact mode per mesh, then per bearing: 1, 0, -1.
     pub mode: Vec<i8>,
@@ -337,6 +339,16 @@ impl System {
             ratio: s.ratio.clone(),
             shafts: shafts(&s, spec),
             groups: load_groups(spec),
+            points: spec
+                .points
+                .iter()
+                .map(|p| {
+                    p.terms
+                        .iter()
+                        .filter_map(|t| s.index_of(&t.coordinate).map(|i| (i, t.factor)))
+                        .collect()
+                })
+                .collect(),
             roots,
             atol: atol_v,
             rtol: rtol_v,
