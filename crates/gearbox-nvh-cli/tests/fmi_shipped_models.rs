@@ -161,7 +161,7 @@ np.savetxt(out, np.column_stack([r[n] for n in ["time"] + names]), delimiter=","
 /// library's transient (the same solver on the same grid: to rounding).
 #[test]
 fn superelement_fmus_ship_their_matrices_and_fmpy_matches_the_library() {
-    let names = ["hsg_panel_u", "hsg_seat_a", "hsg_wall_v", "ac_p"];
+    let names = ["hsg_panel_u", "hsg_seat_a", "hsg_wall_v", "ac_p", "ac_erp"];
     for file in [
         "benchmark_superelement.json",
         "benchmark_superelement_dmig.json",

@@ -104,6 +104,7 @@ fn unit_info(unit: &str) -> Option<(&'static str, [i32; 8], f64)> {
         ),
         "Pa" => ("Pressure", k(1, -1, -2, 0), 1.0),
         "J" => ("Energy", k(1, 2, -2, 0), 1.0),
+        "W" => ("Power", k(1, 2, -3, 0), 1.0),
         "kg/m3" => ("Density", k(1, -3, 0, 0), 1.0),
         "m2" => ("Area", k(0, 2, 0, 0), 1.0),
         "1" => ("Ratio", k(0, 0, 0, 0), 1.0),

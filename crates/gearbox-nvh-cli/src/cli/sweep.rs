@@ -25,7 +25,8 @@ pub struct SweepArgs {
     /// Evenly spaced speeds before peak refinement.
     #[arg(long, default_value_t = 501)]
     pub points: usize,
-    /// CSV of rpm, frequency, panel u/v/a and level, then the displacement amplitude of every
+    /// CSV of rpm, frequency, panel u/v/a and level, the ERP level `erp_db` (dB re 1 pW) when the
+    /// model has radiating patches, then the displacement amplitude of every
     /// output point (`<point>_u`; a superelement's recovered outputs), with a manifest beside it.
     #[arg(long, value_name = "CSV")]
     pub out: Option<PathBuf>,
@@ -70,6 +71,13 @@ pub fn run(a: &SweepArgs) -> Result<(), String> {
     if let Some(path) = &a.out {
         let mut csv = String::from("rpm,frequency_hz,u_m,v_m_s,a_m_s2,spl_db");
         let spec = loaded.model.spec();
+        let erp = spec
+            .acoustics
+            .as_ref()
+            .is_some_and(|a| !a.patches.is_empty());
+        if erp {
+            csv.push_str(",erp_db");
+        }
         for pt in &spec.points {
             let unit = match pt.kind {
                 gearbox_nvh::model::format::CoordinateKind::Rotational => "rad",
@@ -85,6 +93,9 @@ pub fn run(a: &SweepArgs) -> Result<(), String> {
                 "{},{},{},{},{},{}",
                 p.rpm, p.frequency_hz, p.u, p.v, p.a, p.spl_db
             );
+            if erp {
+                let _ = write!(csv, ",{}", p.erp_db);
+            }
             if !spec.points.is_empty() {
                 let (_, q) = evaluator.response(p.rpm);
                 for z in evaluator.point_amplitudes(&q) {

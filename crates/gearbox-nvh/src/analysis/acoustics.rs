@@ -33,3 +33,55 @@ pub fn receiver_pressure(
 pub fn spl_of_peak(peak: f64) -> f64 {
     20.0 * (peak / (2f64.sqrt() * P_REF)).log10()
 }
+
+/// Reference sound power for power levels, W.
+pub const W_REF: f64 = 1e-12;
+
+/// Complex normal velocity amplitude of each ERP patch for a harmonic response `q` at
+/// `omega` (`v = i omega q`); empty without patches.
+pub fn patch_velocities(
+    spec: &ModelFile,
+    s: &Structure,
+    q: &CVector,
+    omega: f64,
+) -> Vec<Complex64> {
+    let Some(a) = spec.acoustics.as_ref() else {
+        return Vec::new();
+    };
+    a.patches
+        .iter()
+        .map(|patch| {
+            let u: Complex64 = spec
+                .expand_terms(&patch.normal)
+                .iter()
+                .filter_map(|(c, f)| s.index_of(c).map(|i| q[i] * *f))
+                .sum();
+            Complex64::new(0.0, omega) * u
+        })
+        .collect()
+}
+
+/// Equivalent radiated power of a harmonic response, W (time average):
+/// `1/2 rho c sum A_p |v_p|^2` over the patches, `v_p` the peak normal velocity. `None` without
+/// patches.
+pub fn equivalent_radiated_power(
+    spec: &ModelFile,
+    s: &Structure,
+    q: &CVector,
+    omega: f64,
+) -> Option<f64> {
+    let a = spec.acoustics.as_ref().filter(|a| !a.patches.is_empty())?;
+    let v = patch_velocities(spec, s, q, omega);
+    let sum: f64 = a
+        .patches
+        .iter()
+        .zip(&v)
+        .map(|(p, v)| p.area * v.norm_sqr())
+        .sum();
+    Some(0.5 * a.density * a.sound_speed * sum)
+}
+
+/// Sound power level in dB re 1 pW.
+pub fn power_level(w: f64) -> f64 {
+    10.0 * (w / W_REF).log10()
+}

@@ -1,7 +1,7 @@
 //! Order-tracked operating points and speed sweeps: the excitation frequency follows the speed
 //! (`f = order * z_p * rpm / 60`, with z_p of the first mesh), so every point is physical.
 
-use super::acoustics::{receiver_pressure, spl_of_peak};
+use super::acoustics::{equivalent_radiated_power, power_level, receiver_pressure, spl_of_peak};
 use super::harmonic::{direct, mesh_order_load};
 use super::mesh_frequency;
 use super::modes::Modes;
@@ -22,6 +22,8 @@ pub struct OrderPoint {
     pub a: f64,
     /// Receiver level (first receiver), dB; NaN without acoustics.
     pub spl_db: f64,
+    /// Equivalent radiated power level, dB re 1 pW; NaN without ERP patches.
+    pub erp_db: f64,
 }
 
 /// Evaluates order-tracked operating points of one model, assembling it once.
@@ -67,6 +69,8 @@ impl<'a> OrderEvaluator<'a> {
         let u = q[self.watched].norm();
         let spl_db = receiver_pressure(spec, &self.structure, &q, omega, 0)
             .map_or(f64::NAN, |p| spl_of_peak(p.norm()));
+        let erp_db = equivalent_radiated_power(spec, &self.structure, &q, omega)
+            .map_or(f64::NAN, power_level);
         let point = OrderPoint {
             rpm,
             frequency_hz: f,
@@ -74,6 +78,7 @@ impl<'a> OrderEvaluator<'a> {
             v: omega * u,
             a: omega * omega * u,
             spl_db,
+            erp_db,
         };
         (point, q)
     }

@@ -477,6 +477,42 @@ pub struct Acoustics {
     pub sound_speed: f64,
     pub radiators: Vec<Radiator>,
     pub receivers: Vec<Receiver>,
+    /// Radiating surface patches for the equivalent radiated power (ERP).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub patches: Vec<Patch>,
+}
+
+/// A patch of radiating surface: its area and its normal velocity `v_n = sum factor_i v_i`
+/// over translational coordinates or output points (the direction cosines of its normal at
+/// the x, y, z DOFs of its node). The ERP `rho c sum A v_n^2` counts every patch as radiating
+/// like a plane wave: an upper bound of the sound power, reached when the surface is large
+/// against the wavelength.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Patch {
+    /// `ac_<something>`
+    pub name: String,
+    /// m^2
+    pub area: f64,
+    pub normal: Vec<Projection>,
+}
+
+impl ModelFile {
+    /// `terms` over coordinates, with each output point among them replaced by its own terms.
+    pub fn expand_terms(&self, terms: &[Projection]) -> Vec<(String, f64)> {
+        let mut out = Vec::new();
+        for t in terms {
+            match self.points.iter().find(|p| p.name == t.coordinate) {
+                Some(p) => out.extend(
+                    p.terms
+                        .iter()
+                        .map(|u| (u.coordinate.clone(), u.factor * t.factor)),
+                ),
+                None => out.push((t.coordinate.clone(), t.factor)),
+            }
+        }
+        out
+    }
 }
 
 /// A compact baffled radiator driven by one translational coordinate.

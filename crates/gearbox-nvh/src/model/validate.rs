@@ -136,7 +136,7 @@ pub fn check(model: &ModelFile) -> Vec<FieldError> {
     check_operating(&mut c, model, &coords);
     check_solver(&mut c, &model.solver);
     if let Some(a) = &model.acoustics {
-        check_acoustics(&mut c, a, &coords);
+        check_acoustics(&mut c, a, &coords, &model.points);
     }
     c.errors
 }
@@ -288,6 +288,9 @@ fn check_unique_names(c: &mut Checker, model: &ModelFile) {
         }
         for (i, x) in a.receivers.iter().enumerate() {
             add(c, &x.name, format!("acoustics.receivers[{i}].name"));
+        }
+        for (i, x) in a.patches.iter().enumerate() {
+            add(c, &x.name, format!("acoustics.patches[{i}].name"));
         }
     }
 }
@@ -689,7 +692,12 @@ fn check_bearing(c: &mut Checker, p: &str, b: &Bearing, coords: &HashMap<String,
     }
 }
 
-fn check_acoustics(c: &mut Checker, a: &Acoustics, coords: &HashMap<String, CoordinateKind>) {
+fn check_acoustics(
+    c: &mut Checker,
+    a: &Acoustics,
+    coords: &HashMap<String, CoordinateKind>,
+    points: &[OutputPoint],
+) {
     c.positive("acoustics.density", a.density);
     c.positive("acoustics.sound_speed", a.sound_speed);
     if a.radiators.is_empty() {
@@ -714,5 +722,37 @@ fn check_acoustics(c: &mut Checker, a: &Acoustics, coords: &HashMap<String, Coor
         let p = format!("acoustics.receivers[{i}]");
         c.element_name(&format!("{p}.name"), &r.name, &["ac"]);
         c.positive(&format!("{p}.distance"), r.distance);
+    }
+    for (i, patch) in a.patches.iter().enumerate() {
+        let p = format!("acoustics.patches[{i}]");
+        c.element_name(&format!("{p}.name"), &patch.name, &["ac"]);
+        c.positive(&format!("{p}.area"), patch.area);
+        if patch.normal.is_empty() {
+            c.fail(format!("{p}.normal"), "at least one term is needed");
+        }
+        for (j, t) in patch.normal.iter().enumerate() {
+            let q = format!("{p}.normal[{j}]");
+            c.finite(&format!("{q}.factor"), t.factor);
+            let point = points.iter().find(|x| x.name == t.coordinate);
+            let translational = match point {
+                Some(x) => x.kind == CoordinateKind::Translational,
+                None => {
+                    check_coordinate_ref(
+                        c,
+                        &format!("{q}.coordinate"),
+                        &t.coordinate,
+                        coords,
+                        false,
+                    );
+                    coords.get(&t.coordinate) != Some(&CoordinateKind::Rotational)
+                }
+            };
+            if !translational {
+                c.fail(
+                    format!("{q}.coordinate"),
+                    format!("`{}` is not a displacement: a patch moves with translational coordinates or output points", t.coordinate),
+                );
+            }
+        }
     }
 }

@@ -382,6 +382,13 @@ impl Simulator {
                     "receiver level over the latest window of whole mesh periods",
                 ));
             }
+            if !a.patches.is_empty() {
+                v.push(real(
+                    "ac_erp",
+                    "W",
+                    "equivalent radiated power of the patches, instantaneous (rho c sum A v_n^2; its mean over a period is the ERP)",
+                ));
+            }
         }
         v.push(real("sol_energy", "J", "mechanical energy E"));
         v.push(real(
@@ -1194,6 +1201,9 @@ impl Simulator {
             push(self.acoustics.pressure(r, t));
             push(self.acoustics.spl_fast(r));
             push(self.acoustics.spl_steady(r));
+        }
+        if let Some(patches) = &self.sys.patches {
+            push(patches.power(&y[n..2 * n]));
         }
         let w = &y[self.sys.layout.acc..];
         let e = self.sys.energy(t, y);

@@ -165,6 +165,8 @@ pub struct System {
     pub groups: Vec<(String, Vec<usize>)>,
     /// Output points: `(coordinate, factor)` terms (a held coordinate contributes nothing).
     pub points: Vec<Vec<(usize, f64)>>,
+    /// The ERP patches, when the model has any.
+    pub patches: Option<Patches>,
     pub inputs: Inputs,
     /// Contact mode per mesh, then per bearing: 1, 0, -1.
     pub mode: Vec<i8>,
@@ -177,6 +179,43 @@ pub struct System {
     /// Per state component: absolute and relative tolerance weights.
     pub atol: Vec<f64>,
     pub rtol: Vec<f64>,
+}
+
+/// ERP patches on the coordinates of the equations: `rho c A` and the normal-velocity terms.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Patches {
+    patches: Vec<(f64, Vec<(usize, f64)>)>,
+}
+
+impl Patches {
+    fn new(spec: &crate::model::ModelFile, s: &crate::model::Structure) -> Option<Patches> {
+        let a = spec.acoustics.as_ref().filter(|a| !a.patches.is_empty())?;
+        let rho_c = a.density * a.sound_speed;
+        let patches = a
+            .patches
+            .iter()
+            .map(|p| {
+                let terms = spec
+                    .expand_terms(&p.normal)
+                    .iter()
+                    .filter_map(|(c, f)| s.index_of(c).map(|i| (i, *f)))
+                    .collect();
+                (rho_c * p.area, terms)
+            })
+            .collect();
+        Some(Patches { patches })
+    }
+
+    /// Instantaneous `rho c sum A v_n^2` for the velocities `v`. Allocates nothing.
+    pub fn power(&self, v: &[f64]) -> f64 {
+        self.patches
+            .iter()
+            .map(|(w, terms)| {
+                let vn: f64 = terms.iter().map(|&(i, f)| f * v[i]).sum();
+                w * vn * vn
+            })
+            .sum()
+    }
 }
 
 impl System {
@@ -339,6 +378,7 @@ impl System {
             ratio: s.ratio.clone(),
             shafts: shafts(&s, spec),
             groups: load_groups(spec),
+            patches: Patches::new(spec, &s),
             points: spec
                 .points
                 .iter()
