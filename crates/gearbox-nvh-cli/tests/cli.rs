@@ -153,6 +153,44 @@ fn sweep_writes_csv_plot_and_manifest() {
 }
 
 #[test]
+fn a_modal_sweep_of_the_superelement_model_reports_its_truncation_and_outputs() {
+    let dir = scratch("sweep_modal");
+    let csv = dir.join("sweep.csv");
+    let model = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../models/benchmark_superelement.json"
+    );
+    let run = tool()
+        .args([
+            "sweep", model, "--method", "modal", "--points", "101", "--out",
+        ])
+        .arg(&csv)
+        .run_ok();
+    let out = cli::stdout(&run);
+    // Every mode of the 4-DOF model is below the cut-off: the direct sweep's maximum.
+    assert!(
+        out.contains("modal superposition: 4 of 4 modes below 6900.0 Hz"),
+        "{out}"
+    );
+    assert!(out.contains("maximum: 73.628 dB at 3034.1 rpm"), "{out}");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert!(text.starts_with("rpm,frequency_hz,u_m,v_m_s,a_m_s2,spl_db,erp_db,hsg_wall_u_m\n"));
+    let m = read_json(&dir.join("sweep.csv.manifest.json"));
+    assert_eq!(m["parameters"]["method"], "modal");
+    assert_eq!(m["parameters"]["modal"]["modes_kept"], 4);
+    // A basis too small is flagged.
+    let run = tool()
+        .args([
+            "sweep", model, "--method", "modal", "--cutoff", "500", "--points", "21",
+        ])
+        .run_ok();
+    assert!(cli::stdout(&run).contains("warning: that is more than the 1 %"));
+    let run = tool().args(["sweep", "--cutoff", "500"]).run();
+    assert!(!run.status.success());
+    assert!(cli::stderr(&run).contains("--cutoff applies to --method modal"));
+}
+
+#[test]
 fn montecarlo_with_variations_on_the_command_line() {
     let dir = scratch("mc");
     let (csv, png) = (dir.join("mc.csv"), dir.join("mc.png"));

@@ -260,14 +260,14 @@ fn an_oversized_file_is_refused_before_it_is_read() {
 #[test]
 fn a_model_beyond_the_coordinate_cap_is_refused_before_its_matrices_exist() {
     let mut v = benchmark_value();
-    let many: Vec<Value> = (0..2001)
+    let many: Vec<Value> = (0..3201)
         .map(|i| serde_json::json!({ "name": format!("hsg_m{i}"), "kind": "translational", "mass": 1.0 }))
         .collect();
     v["coordinates"] = Value::Array(many);
     assert_field(
         &refused(&v),
         "coordinates",
-        "more than the 2000 a model may have",
+        "more than the 3200 a model may have",
     );
 }
 

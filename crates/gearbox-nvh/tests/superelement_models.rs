@@ -14,10 +14,11 @@ use gearbox_nvh::analysis::sweep::OrderEvaluator;
 use gearbox_nvh::benchmark;
 use gearbox_nvh::model::Model;
 use gearbox_nvh::transient::{Simulator, SolverOptions};
-use nalgebra::{DMatrix, SymmetricEigen};
+use nalgebra::DMatrix;
 use serde_json::json;
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
+use test_support::housing::{benchmark_with_housing, craig_bampton, write_housing};
 
 const MODELS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/");
 
@@ -127,82 +128,15 @@ impl Chain {
     }
 }
 
-/// Craig-Bampton reduction to the first and last DOF and the first `modes` fixed-interface
-/// modes: returns `(M_r, K_r)` over [seat, panel, q_1..q_modes] and the fixed-interface
-/// frequencies kept (Hz).
-fn craig_bampton(
-    m: &DMatrix<f64>,
-    k: &DMatrix<f64>,
-    modes: usize,
-) -> (DMatrix<f64>, DMatrix<f64>, Vec<f64>, DMatrix<f64>) {
-    let n = m.nrows();
-    let inner: Vec<usize> = (1..n - 1).collect();
-    let bound = [0, n - 1];
-    let sub = |a: &DMatrix<f64>, r: &[usize], c: &[usize]| {
-        DMatrix::from_fn(r.len(), c.len(), |i, j| a[(r[i], c[j])])
-    };
-    let (mii, kii, kib) = (
-        sub(m, &inner, &inner),
-        sub(k, &inner, &inner),
-        sub(k, &inner, &bound),
-    );
-    // Mass-normalised fixed-interface modes (M_ii is diagonal here: scale to unit mass).
-    let s = mii.map_diagonal(|x| 1.0 / x.sqrt());
-    let sm = DMatrix::from_diagonal(&s);
-    let eig = SymmetricEigen::new(&sm * &kii * &sm);
-    let mut order: Vec<usize> = (0..inner.len()).collect();
-    order.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]));
-    let phi = DMatrix::from_fn(inner.len(), modes, |i, j| {
-        (&sm * eig.eigenvectors.column(order[j]))[i]
-    });
-    let psi = -kii.clone().lu().solve(&kib).unwrap();
-    let nr = 2 + modes;
-    let mut t = DMatrix::zeros(n, nr);
-    t[(0, 0)] = 1.0;
-    t[(n - 1, 1)] = 1.0;
-    for (a, &i) in inner.iter().enumerate() {
-        for b in 0..2 {
-            t[(i, b)] = psi[(a, b)];
-        }
-        for j in 0..modes {
-            t[(i, 2 + j)] = phi[(a, j)];
-        }
-    }
-    let freqs = (0..modes)
-        .map(|j| eig.eigenvalues[order[j]].sqrt() / (2.0 * PI))
-        .collect();
-    (t.transpose() * m * &t, t.transpose() * k * &t, freqs, t)
-}
-
-fn write_mtx(path: &Path, a: &DMatrix<f64>) {
-    let mut text = format!(
-        "%%MatrixMarket matrix coordinate real symmetric\n{} {} {}\n",
-        a.nrows(),
-        a.ncols(),
-        a.nrows() * (a.nrows() + 1) / 2
-    );
-    for j in 0..a.ncols() {
-        for i in j..a.nrows() {
-            text += &format!(
-                "{} {} {:.17e}\n",
-                i + 1,
-                j + 1,
-                0.5 * (a[(i, j)] + a[(j, i)])
-            );
-        }
-    }
-    std::fs::write(path, text).unwrap();
-}
-
 /// The benchmark with the chain housing as a Craig-Bampton superelement of `modes` modes, its
 /// files written to a temporary directory.
 fn reduced_model(chain: &Chain, modes: usize, tag: &str) -> (Model, Vec<f64>) {
     let (m, k) = chain.matrices();
-    let (mr, kr, freqs, t) = craig_bampton(&m, &k, modes);
+    let n = m.nrows();
+    let r = craig_bampton(&k, &m, &[0, n - 1], modes);
+    let (mr, kr, freqs, t) = (r.m, r.k, r.frequencies_hz, r.t);
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("se_chain_{tag}"));
-    std::fs::create_dir_all(&dir).unwrap();
-    write_mtx(&dir.join("m.mtx"), &mr);
-    write_mtx(&dir.join("k.mtx"), &kr);
+    write_housing(&dir, &mr, &kr);
     // The output transformation: chain DOF 3 (inner mass `hsg_c3`) from the reduced DOFs,
     // the row of the Craig-Bampton transformation (static shapes and fixed-interface modes).
     let row = t.rows(3, 1).into_owned();
@@ -215,31 +149,9 @@ fn reduced_model(chain: &Chain, modes: usize, tag: &str) -> (Model, Vec<f64>) {
     }
     std::fs::write(dir.join("otm.mtx"), otm).unwrap();
     std::fs::write(dir.join("out_dofs.csv"), "node,component\n53,1\n").unwrap();
-    let mut dofs = "node,component\n3,1\n4,1\n".to_string();
-    for j in 0..modes {
-        dofs += &format!("{},0\n", 101 + j);
-    }
-    std::fs::write(dir.join("dofs.csv"), dofs).unwrap();
-    let mut v: serde_json::Value =
-        serde_json::from_str(gearbox_nvh::model::BENCHMARK_JSON).unwrap();
-    v["coordinates"] = json!(v["coordinates"].as_array().unwrap()[..2].to_vec());
-    v["springs"] = json!([
-        v["springs"][0].clone(),
-        v["springs"][1].clone(),
-        {"name": "hsg_k4", "from": "hsg_panel", "to": "ground", "stiffness": 1.5e8}
-    ]);
-    v["superelements"] = json!([{
-        "name": "hsg",
-        "units": {"length": "m", "mass": "kg", "time": "s", "force": "N"},
-        "dof_map": "dofs.csv",
-        "matrix_market": {"mass": "m.mtx", "stiffness": "k.mtx"},
-        "interface": [
-            {"node": 3, "component": 1, "name": "hsg_seat"},
-            {"node": 4, "component": 1, "name": "hsg_panel"}
-        ],
-        "outputs": {"dof_map": "out_dofs.csv", "matrix": "otm.mtx",
-            "names": [{"node": 53, "component": 1, "name": "hsg_mid"}]}
-    }]);
+    let mut v = benchmark_with_housing();
+    v["superelements"][0]["outputs"] = json!({"dof_map": "out_dofs.csv", "matrix": "otm.mtx",
+        "names": [{"node": 53, "component": 1, "name": "hsg_mid"}]});
     let model = Model::from_json_in(&v.to_string(), "reduced chain", Some(&dir))
         .unwrap_or_else(|e| panic!("{e}"));
     (model, freqs)
@@ -578,9 +490,7 @@ fn with_uncoupled_mode(tag: &str, f_hz: f64, md: serde_json::Value) -> Result<Mo
     let w2 = (2.0 * PI * f_hz).powi(2);
     let m = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![12.0, 25.0, 1.0]));
     let k = DMatrix::from_row_slice(3, 3, &[4e8, -4e8, 0.0, -4e8, 4e8, 0.0, 0.0, 0.0, w2]);
-    write_mtx(&dir.join("m.mtx"), &m);
-    write_mtx(&dir.join("k.mtx"), &k);
-    std::fs::write(dir.join("dofs.csv"), "node,component\n3,1\n4,1\n101,0\n").unwrap();
+    write_housing(&dir, &m, &k);
     let mut v: serde_json::Value = serde_json::from_str(
         &std::fs::read_to_string(Path::new(MODELS).join("benchmark_superelement.json")).unwrap(),
     )

@@ -12,6 +12,7 @@ use nalgebra::{DMatrix, SymmetricEigen};
 use serde_json::json;
 use std::f64::consts::PI;
 use std::path::PathBuf;
+use test_support::housing::{craig_bampton, symmetric_mtx};
 
 const A: f64 = 0.6;
 const B: f64 = 0.4;
@@ -167,68 +168,12 @@ fn sorted_frequencies(k: &DMatrix<f64>, m: &DMatrix<f64>) -> Vec<f64> {
     f
 }
 
-/// Craig-Bampton to the rows `bound` and `modes` fixed-interface modes; returns
-/// `(M_r, K_r, highest kept fixed-interface frequency)` over [bound..., modes...].
-fn craig_bampton(
-    k: &DMatrix<f64>,
-    m: &DMatrix<f64>,
-    bound: &[usize],
-    modes: usize,
-) -> (DMatrix<f64>, DMatrix<f64>, f64) {
-    let n = k.nrows();
-    let inner: Vec<usize> = (0..n).filter(|i| !bound.contains(i)).collect();
-    let sub = |a: &DMatrix<f64>, r: &[usize], c: &[usize]| {
-        DMatrix::from_fn(r.len(), c.len(), |i, j| a[(r[i], c[j])])
-    };
-    let (kii, mii, kib) = (
-        sub(k, &inner, &inner),
-        sub(m, &inner, &inner),
-        sub(k, &inner, bound),
-    );
-    let l = mii.clone().cholesky().unwrap();
-    let linv = l.l().try_inverse().unwrap();
-    let a = &linv * &kii * linv.transpose();
-    let eig = SymmetricEigen::new((&a + a.transpose()) * 0.5);
-    let mut order: Vec<usize> = (0..inner.len()).collect();
-    order.sort_by(|&x, &y| eig.eigenvalues[x].total_cmp(&eig.eigenvalues[y]));
-    let phi = linv.transpose()
-        * DMatrix::from_fn(inner.len(), modes, |i, j| eig.eigenvectors[(i, order[j])]);
-    let psi = -kii.lu().solve(&kib).unwrap();
-    let nb = bound.len();
-    let mut t = DMatrix::zeros(n, nb + modes);
-    for (a, &b) in bound.iter().enumerate() {
-        t[(b, a)] = 1.0;
-    }
-    for (r, &i) in inner.iter().enumerate() {
-        for c in 0..nb {
-            t[(i, c)] = psi[(r, c)];
-        }
-        for c in 0..modes {
-            t[(i, nb + c)] = phi[(r, c)];
-        }
-    }
-    let top = eig.eigenvalues[order[modes - 1]].sqrt() / (2.0 * PI);
-    (t.transpose() * m * &t, t.transpose() * k * &t, top)
-}
-
-/// Symmetric Matrix Market text of `a` converted from SI to the t-mm-s-N system by the
+/// `a` (SI) as Matrix Market text in the t-mm-s-N system: `K_file = G K_SI S^-1` with the
 /// per-row displacement scales `s` (mm per m for w, 1 for slopes and modal amplitudes) and
-/// force scales `g` (N per N for w, N mm per N m for moments and modal forces); `time_power` 0
-/// for stiffness, 2 for mass.
+/// force scales `g` (1 for forces, N mm per N m for moments and modal forces), the inverse of
+/// the reader's conversion (time in s: mass converts the same way).
 fn mtx_in_mm(a: &DMatrix<f64>, s: &[f64], g: &[f64]) -> String {
-    let n = a.nrows();
-    let mut text = format!(
-        "%%MatrixMarket matrix coordinate real symmetric\n{n} {n} {}\n",
-        n * (n + 1) / 2
-    );
-    for j in 0..n {
-        for i in j..n {
-            // file = SI * g_i^-1 ... the inverse of the reader's K_SI = G K S^-1.
-            let v = 0.5 * (a[(i, j)] + a[(j, i)]) * g[i] / s[j];
-            text += &format!("{} {} {:.17e}\n", i + 1, j + 1, v);
-        }
-    }
-    text
+    symmetric_mtx(a, |i, j| g[i] / s[j])
 }
 
 #[test]
@@ -272,7 +217,8 @@ fn a_craig_bampton_plate_matches_the_full_fe_model_and_navier() {
         .map(|nd| dofs.iter().position(|&x| x == nd).unwrap())
         .collect();
     let modes = 30;
-    let (mr, kr, top) = craig_bampton(&k, &m, &bound, modes);
+    let r = craig_bampton(&k, &m, &bound, modes);
+    let (mr, kr, top) = (r.m, r.k, r.frequencies_hz[modes - 1]);
     // Write the reduced plate in t-mm-s-N: rows are w (mm), slopes (1) and modal amplitudes (1).
     let nb = bound.len();
     let s: Vec<f64> = (0..nb + modes)

@@ -4,7 +4,8 @@ use super::manifest::{write_manifest, RunRecord};
 use super::plot::{line_plot, LinePlot};
 use super::{load_model, write_file};
 use clap::Args;
-use gearbox_nvh::analysis::sweep::{sweep, OrderEvaluator};
+use gearbox_nvh::analysis::mesh_frequency;
+use gearbox_nvh::analysis::sweep::{sweep_with, OrderEvaluator};
 use serde_json::json;
 use std::fmt::Write;
 use std::path::PathBuf;
@@ -33,7 +34,24 @@ pub struct SweepArgs {
     /// PNG of level against speed with the mode crossings marked.
     #[arg(long, value_name = "PNG")]
     pub plot: Option<PathBuf>,
+    /// Frequency response: `direct` (the dynamic stiffness solved at every speed) or `modal`
+    /// (modal superposition below --cutoff with the static correction of the other modes: one
+    /// eigen-solution for the sweep, for large models; its truncation check is printed).
+    #[arg(long, value_enum, default_value_t = Method::Direct)]
+    pub method: Method,
+    /// Modal cut-off, Hz (default: three times the highest excitation frequency).
+    #[arg(long, value_name = "HZ")]
+    pub cutoff: Option<f64>,
 }
+
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Method {
+    Direct,
+    Modal,
+}
+
+/// The seed's acceptance for a reduced basis: at most 1 % change after enrichment.
+const ENRICHMENT_LIMIT: f64 = 0.01;
 
 fn check(a: &SweepArgs) -> Result<(), String> {
     if !(a.from.is_finite() && a.to.is_finite() && a.from > 0.0 && a.to > a.from) {
@@ -48,13 +66,52 @@ fn check(a: &SweepArgs) -> Result<(), String> {
     if a.points < 3 {
         return Err(format!("--points {}: need at least 3", a.points));
     }
+    if let Some(c) = a.cutoff {
+        if !(c.is_finite() && c > 0.0) {
+            return Err(format!("--cutoff {c}: need a positive frequency in Hz"));
+        }
+        if a.method != Method::Modal {
+            return Err("--cutoff applies to --method modal".into());
+        }
+    }
     Ok(())
 }
 
 pub fn run(a: &SweepArgs) -> Result<(), String> {
     check(a)?;
     let loaded = load_model(a.model.as_deref())?;
-    let sw = sweep(&loaded.model, a.order, a.from, a.to, a.points);
+    let teeth = loaded
+        .model
+        .spec()
+        .meshes
+        .first()
+        .map_or(1, |m| m.pinion.teeth);
+    let top = mesh_frequency(f64::from(a.order), teeth, a.to);
+    let cutoff = a.cutoff.unwrap_or(3.0 * top);
+    let ev = match a.method {
+        Method::Direct => OrderEvaluator::new(&loaded.model, a.order),
+        Method::Modal => OrderEvaluator::modal(&loaded.model, a.order, cutoff),
+    };
+    let sw = sweep_with(&ev, a.from, a.to, a.points);
+    let mut truncation = serde_json::Value::Null;
+    if let Some(m) = ev.modal_solver() {
+        let (kept, all) = m.kept();
+        let rpms: Vec<f64> = sw.points.iter().map(|p| p.rpm).collect();
+        let (db, rel) = ev.enrichment_change(&rpms, 2.0 * cutoff);
+        let rich = ev
+            .enriched(2.0 * cutoff)
+            .modal_solver()
+            .map_or(kept, |r| r.kept().0);
+        println!(
+            "modal superposition: {kept} of {all} modes below {cutoff:.1} Hz, the others by their static correction; enriching the basis to {rich} modes changes the level by at most {db:.2e} dB and the watched displacement by {:.3} % at the swept speeds",
+            100.0 * rel
+        );
+        if rel > ENRICHMENT_LIMIT {
+            println!("warning: that is more than the 1 % a reduced basis may change after enrichment: raise --cutoff or use --method direct");
+        }
+        truncation = json!({"cutoff_hz": cutoff, "modes_kept": kept, "modes": all,
+            "enrichment_modes": rich, "enrichment_change_db": db, "enrichment_change_rel": rel});
+    }
     for p in &sw.peaks {
         println!(
             "peak: {:.2} dB at {:.2} rpm ({:.2} Hz), panel u = {:.5e} m",
@@ -86,7 +143,7 @@ pub fn run(a: &SweepArgs) -> Result<(), String> {
             let _ = write!(csv, ",{}_u_{unit}", pt.name);
         }
         csv.push('\n');
-        let evaluator = OrderEvaluator::new(&loaded.model, a.order);
+        let evaluator = &ev;
         for p in &sw.points {
             let _ = write!(
                 csv,
@@ -140,6 +197,7 @@ pub fn run(a: &SweepArgs) -> Result<(), String> {
             command: "sweep",
             model: &loaded,
             parameters: json!({ "from_rpm": a.from, "to_rpm": a.to, "order": a.order, "points": a.points,
+                "method": if a.method == Method::Modal { "modal" } else { "direct" }, "modal": truncation,
                 "max_spl_db": max.map(|m| m.spl_db), "max_rpm": max.map(|m| m.rpm) }),
             seed: None,
             status: "ok",

@@ -1,6 +1,10 @@
 //! Undamped modes and modal damping ratios.
 
-use crate::linalg::generalized_symmetric_eigen;
+use crate::linalg::{generalized_symmetric_eigen, lowest_generalized_eigen};
+
+/// From this many DOFs on, [`Modes::lowest`] iterates for the modes it needs instead of
+/// solving the full eigenproblem.
+pub const LOWEST_FROM_DOFS: usize = 200;
 use crate::model::Structure;
 use nalgebra::DMatrix;
 use std::f64::consts::PI;
@@ -24,6 +28,37 @@ impl Modes {
         let (lambda, shapes) = generalized_symmetric_eigen(&s.k_total(), &s.m)
             .expect("validated models have a positive-definite mass matrix");
         let scale = lambda.iter().fold(0.0f64, |a, l| a.max(l.abs()));
+        Self::from_pairs(s, &lambda, shapes, scale)
+    }
+
+    /// The modes up to `f_max_hz` only (all of them, repeated ones included), without the
+    /// full eigen-solution: for large models (subspace iteration, see
+    /// [`crate::linalg::lowest_generalized_eigen`]). Small models get [`Self::compute`]'s modes
+    /// up to `f_max_hz`.
+    pub fn lowest(s: &Structure, f_max_hz: f64) -> Modes {
+        let lambda_max = (2.0 * PI * f_max_hz).powi(2);
+        let k = s.k_total();
+        if s.dof() > LOWEST_FROM_DOFS {
+            if let Some((lambda, shapes)) = lowest_generalized_eigen(&k, &s.m, lambda_max) {
+                // The rigid-mode threshold relative to the stiffest diagonal ratio.
+                let scale = (0..s.dof())
+                    .map(|i| k[(i, i)] / s.m[(i, i)])
+                    .fold(0.0f64, f64::max);
+                return Self::from_pairs(s, &lambda, shapes, scale);
+            }
+        }
+        let all = Self::compute(s);
+        let keep = all.omega.iter().filter(|&&w| w * w <= lambda_max).count();
+        Modes {
+            omega: all.omega[..keep].to_vec(),
+            shapes: all.shapes.columns(0, keep).into_owned(),
+            damping_ratio: all.damping_ratio[..keep].to_vec(),
+        }
+    }
+
+    /// Frequencies and damping ratios of eigenpairs (`scale`: the largest eigenvalue's size, for
+    /// the rigid-mode threshold).
+    fn from_pairs(s: &Structure, lambda: &[f64], shapes: DMatrix<f64>, scale: f64) -> Modes {
         let omega: Vec<f64> = lambda
             .iter()
             .map(|&l| if l <= 1e-10 * scale { 0.0 } else { l.sqrt() })

@@ -2,7 +2,7 @@
 //! (`f = order * z_p * rpm / 60`, with z_p of the first mesh), so every point is physical.
 
 use super::acoustics::{equivalent_radiated_power, power_level, receiver_pressure, spl_of_peak};
-use super::harmonic::{direct, mesh_order_load};
+use super::harmonic::{direct, mesh_order_amplitudes, mesh_order_load, ModalSolver};
 use super::mesh_frequency;
 use super::modes::Modes;
 use crate::model::{Model, Structure};
@@ -33,6 +33,11 @@ pub struct OrderEvaluator<'a> {
     order: u32,
     teeth: u32,
     watched: usize,
+    /// `None`: a direct solve per point; otherwise modal superposition.
+    modal: Option<ModalSolver>,
+    /// With `modal`: the static correction of each mesh's load direction `g_j` (the load of an
+    /// order is `sum_j amp_j g_j`).
+    residuals: Vec<DVector<f64>>,
 }
 
 impl<'a> OrderEvaluator<'a> {
@@ -52,7 +57,73 @@ impl<'a> OrderEvaluator<'a> {
             order,
             teeth,
             watched,
+            modal: None,
+            residuals: Vec::new(),
         }
+    }
+
+    /// Modal superposition over the modes below `cutoff_hz` with static correction (large
+    /// models: one eigen-solution instead of a factorisation per speed).
+    pub fn modal(model: &'a Model, order: u32, cutoff_hz: f64) -> Self {
+        let mut ev = Self::new(model, order);
+        ev.set_modal(ModalSolver::new(&ev.structure, cutoff_hz));
+        ev
+    }
+
+    fn set_modal(&mut self, solver: ModalSolver) {
+        self.residuals = self
+            .structure
+            .meshes
+            .iter()
+            .map(|row| solver.residual(&row.g))
+            .collect();
+        self.modal = Some(solver);
+    }
+
+    pub fn modal_solver(&self) -> Option<&ModalSolver> {
+        self.modal.as_ref()
+    }
+
+    /// The same evaluator with the enriched modal basis (see [`ModalSolver::enriched`]).
+    pub fn enriched(&self, cutoff_hz: f64) -> Self {
+        let mut ev = OrderEvaluator {
+            model: self.model,
+            structure: self.structure.clone(),
+            order: self.order,
+            teeth: self.teeth,
+            watched: self.watched,
+            modal: None,
+            residuals: Vec::new(),
+        };
+        if let Some(m) = &self.modal {
+            ev.set_modal(m.enriched(cutoff_hz));
+        }
+        ev
+    }
+
+    /// Largest change of the level (dB, or of the watched displacement's level without
+    /// acoustics) and of the watched displacement (relative) at the speeds `rpms` when the modal
+    /// basis is enriched to `cutoff_hz` (and at least half as many modes again): the truncation
+    /// error the seed's acceptance asks to report. Zero for the direct solve.
+    pub fn enrichment_change(&self, rpms: &[f64], cutoff_hz: f64) -> (f64, f64) {
+        if self.modal.is_none() {
+            return (0.0, 0.0);
+        }
+        let rich = self.enriched(cutoff_hz);
+        rpms.iter().fold((0.0f64, 0.0f64), |(db, rel), &r| {
+            let (a, b) = (self.at(r), rich.at(r));
+            let level = |p: &OrderPoint| {
+                if p.spl_db.is_nan() {
+                    20.0 * p.u.log10()
+                } else {
+                    p.spl_db
+                }
+            };
+            (
+                db.max((level(&a) - level(&b)).abs()),
+                rel.max(((a.u - b.u) / b.u).abs()),
+            )
+        })
     }
 
     pub fn at(&self, rpm: f64) -> OrderPoint {
@@ -65,7 +136,19 @@ impl<'a> OrderEvaluator<'a> {
         let omega = 2.0 * PI * f;
         let spec = self.model.spec();
         let load = mesh_order_load(spec, &self.structure, self.order, omega);
-        let q = direct(&self.structure, omega, &load);
+        let q = match &self.modal {
+            Some(m) => {
+                let mut q = m.modal_part(omega, &load);
+                let amps = mesh_order_amplitudes(spec, &self.structure, self.order, omega);
+                for (amp, r) in amps.iter().zip(&self.residuals) {
+                    for (qi, ri) in q.iter_mut().zip(r.iter()) {
+                        *qi += amp * ri;
+                    }
+                }
+                q
+            }
+            None => direct(&self.structure, omega, &load),
+        };
         let u = q[self.watched].norm();
         let spl_db = receiver_pressure(spec, &self.structure, &q, omega, 0)
             .map_or(f64::NAN, |p| spl_of_peak(p.norm()));
@@ -105,7 +188,15 @@ impl<'a> OrderEvaluator<'a> {
 
     /// Speed at which this order crosses each natural frequency, rpm.
     pub fn mode_crossings(&self) -> Vec<f64> {
-        Modes::compute(&self.structure)
+        let computed;
+        let modes = match &self.modal {
+            Some(m) => m.modes(),
+            None => {
+                computed = Modes::compute(&self.structure);
+                &computed
+            }
+        };
+        modes
             .frequencies_hz()
             .iter()
             .map(|f| f * 60.0 / (f64::from(self.order) * f64::from(self.teeth)))
@@ -136,7 +227,12 @@ impl Sweep {
 /// Sweep `from..=to` rpm on `points` evenly spaced speeds and refine every local maximum of the
 /// level (of the displacement without acoustics) to 1e-6 rpm.
 pub fn sweep(model: &Model, order: u32, from: f64, to: f64, points: usize) -> Sweep {
-    let ev = OrderEvaluator::new(model, order);
+    sweep_with(&OrderEvaluator::new(model, order), from, to, points)
+}
+
+/// [`sweep`] with a given evaluator (direct or modal).
+pub fn sweep_with(ev: &OrderEvaluator, from: f64, to: f64, points: usize) -> Sweep {
+    let order = ev.order;
     let n = points.max(3);
     let rpms: Vec<f64> = (0..n)
         .map(|i| from + (to - from) * i as f64 / (n - 1) as f64)

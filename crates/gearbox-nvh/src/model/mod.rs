@@ -254,6 +254,11 @@ fn ill_conditioned(s: &Structure) -> Vec<FieldError> {
 fn rigid_body_modes(s: &Structure) -> Vec<FieldError> {
     let free_rotation_ok = s.free_rotation && s.held.is_none();
     let k = s.k_total();
+    // Without an eigenvalue near zero there is nothing to name: a factorisation decides it
+    // (a large superelement's model would otherwise need its full eigen-solution here).
+    if crate::linalg::no_eigenvalue_below(&k, &s.m, 1e-10) == Some(true) {
+        return Vec::new();
+    }
     let Some((values, vectors)) = generalized_symmetric_eigen(&k, &s.m) else {
         return vec![FieldError::new(
             "coordinates",

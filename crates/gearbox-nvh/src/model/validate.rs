@@ -154,9 +154,10 @@ fn check_model_name(c: &mut Checker, name: &str) {
     }
 }
 
-/// The most coordinates a model may have: its matrices are dense (n^2 values each), and a
-/// larger model is a reduced FE housing that should be reduced further.
-pub const MAX_COORDINATES: usize = 2000;
+/// The most coordinates a model may have: its matrices are dense (n^2 values each, 80 MB at
+/// the cap): room for a reduced housing of 3000 DOFs and the drivetrain around it; a larger
+/// one should be reduced further.
+pub const MAX_COORDINATES: usize = 3200;
 
 fn check_coordinates(c: &mut Checker, model: &ModelFile) -> HashMap<String, CoordinateKind> {
     if model.coordinates.is_empty() {
@@ -642,12 +643,7 @@ fn check_block(c: &mut Checker, p: &str, block: &[Vec<f64>], n: usize) {
         return;
     }
     let m = nalgebra::DMatrix::from_fn(n, n, |i, j| block[i][j]);
-    let min = m
-        .symmetric_eigen()
-        .eigenvalues
-        .iter()
-        .fold(f64::INFINITY, |a, &v| a.min(v));
-    if min < -1e-9 * scale {
+    if let Some((min, _)) = crate::linalg::negative_eigenvalue(&m, 1e-9 * scale) {
         c.fail(
             p,
             format!("the matrix must be positive semi-definite: it has the eigenvalue {min:.4e} (it would supply energy)"),

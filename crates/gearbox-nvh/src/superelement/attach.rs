@@ -117,7 +117,7 @@ fn read(dir: Option<&Path>, file: &str) -> Result<String, ReadError> {
         Some(d) => d.join(file),
         None => PathBuf::from(file),
     };
-    crate::files::read_text(&full).map_err(|reason| ReadError::new(file, None, reason))
+    crate::files::read_matrix_text(&full).map_err(|reason| ReadError::new(file, None, reason))
 }
 
 fn matrix_files(se: &Superelement) -> String {

@@ -12,7 +12,7 @@ pub mod dmig;
 pub mod dofmap;
 pub mod mtx;
 
-use nalgebra::{DMatrix, SymmetricEigen};
+use nalgebra::DMatrix;
 use std::fmt;
 
 /// The most DOFs a superelement may have (interface plus modal): its matrices are held dense.
@@ -152,20 +152,14 @@ fn symmetric_semi_definite(m: &DMatrix<f64>, dofs: &[Dof]) -> Result<(), String>
         return Ok(());
     }
     let sym = (m + m.transpose()) * 0.5;
-    let eig = SymmetricEigen::new(sym);
-    let (k, &min) = eig
-        .eigenvalues
-        .iter()
-        .enumerate()
-        .min_by(|a, b| a.1.total_cmp(b.1))
-        .expect("a non-empty matrix has eigenvalues");
-    let largest = eig.eigenvalues.amax();
-    if min < -ROUNDING * largest {
-        let v = eig.eigenvectors.column(k);
-        let dominant = v.iamax();
+    // Every eigenvalue is within the largest row sum: the allowance's scale.
+    let bound = (0..sym.nrows())
+        .map(|i| sym.row(i).iter().map(|v| v.abs()).sum::<f64>())
+        .fold(0.0f64, f64::max);
+    if let Some((min, v)) = crate::linalg::negative_eigenvalue(&sym, ROUNDING * bound) {
         return Err(format!(
-            "is not positive semi-definite: eigenvalue {min:e} (largest {largest:e}), its vector largest at {}",
-            dofs[dominant]
+            "is not positive semi-definite: eigenvalue {min:e} (eigenvalues reach {bound:e} at most), its vector largest at {}",
+            dofs[v.iamax()]
         ));
     }
     Ok(())
