@@ -543,3 +543,85 @@ fn modal_damping_gives_each_fixed_interface_mode_its_ratio() {
     );
     refused(json!({}), &["modal_damping", "give either `ratio`"]);
 }
+
+#[test]
+fn a_mount_on_a_spider_point_has_the_closed_form_frequencies() {
+    // Two 2 kg masses joined by k2, mounted to ground by k at their mean (a spider point):
+    // in phase w^2 = k / (2 m), in anti-phase 2 k2 / m (the mount does not see it).
+    let (m, k, k2) = (2.0, 3.0e6, 5.0e6);
+    let text = json!({
+        "name": "Spider",
+        "coordinates": [
+            {"name": "hsg_a", "kind": "translational", "mass": m},
+            {"name": "hsg_b", "kind": "translational", "mass": m}
+        ],
+        "points": [{"name": "hsg_mid", "kind": "translational",
+                    "terms": [{"coordinate": "hsg_a", "factor": 0.5}, {"coordinate": "hsg_b", "factor": 0.5}]}],
+        "springs": [
+            {"name": "hsg_mount", "from": "hsg_mid", "to": "ground", "stiffness": k},
+            {"name": "hsg_link", "from": "hsg_a", "to": "hsg_b", "stiffness": k2}
+        ]
+    });
+    let model = Model::from_json(&text.to_string(), "spider").unwrap_or_else(|e| panic!("{e}"));
+    let f = Modes::compute(&model.structure()).frequencies_hz();
+    let hz = |w2: f64| w2.sqrt() / (2.0 * PI);
+    assert!((f[0] / hz(k / (2.0 * m)) - 1.0).abs() < 1e-12, "{f:?}");
+    assert!((f[1] / hz(2.0 * k2 / m) - 1.0).abs() < 1e-12, "{f:?}");
+}
+
+#[test]
+fn a_superelement_spider_averages_its_nodes_with_their_weights() {
+    // The benchmark housing's mount at a spider over seat and panel (weights 1 and 3) against
+    // the same mount written as a matrix element k g g^T, g = (1/4, 3/4).
+    let edit = |v: &mut serde_json::Value| {
+        v["superelements"][0]["spiders"] = json!([{"name": "hsg_mount_pt", "component": 1, "nodes": [3, 4], "weights": [1.0, 3.0]}]);
+        v["springs"][2]["from"] = json!("hsg_mount_pt");
+    };
+    let path = Path::new(MODELS).join("benchmark_superelement.json");
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    edit(&mut v);
+    let spider = Model::from_json_in(&v.to_string(), "spider", path.parent()).unwrap();
+    let mut w: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    let k = 1.5e8;
+    w["springs"] = json!(w["springs"].as_array().unwrap()[..2].to_vec());
+    w["matrices"] = json!([{"name": "hsg_mount", "coordinates": ["hsg_seat", "hsg_panel"],
+        "stiffness": [[k / 16.0, 3.0 * k / 16.0], [3.0 * k / 16.0, 9.0 * k / 16.0]]}]);
+    let block = Model::from_json_in(&w.to_string(), "block", path.parent()).unwrap();
+    let (a, b) = (spider.structure().k_s, block.structure().k_s);
+    assert!((&a - &b).amax() <= 1e-12 * b.amax(), "{a} against {b}");
+    // Refusals: a node the map does not list, a rotation, a rotational point for a spring.
+    let refuse = |sp: serde_json::Value, part: &str| {
+        let mut v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        v["superelements"][0]["spiders"] = json!([sp]);
+        let e = Model::from_json_in(&v.to_string(), "bad", path.parent())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(part), "`{part}` not in {e}");
+    };
+    refuse(
+        json!({"name": "hsg_s", "component": 1, "nodes": [3, 9]}),
+        "superelements[0].spiders[0].nodes[1]: grid 9 component 1 is not a DOF",
+    );
+    refuse(
+        json!({"name": "hsg_s", "component": 5, "nodes": [3]}),
+        "spiders[0].component: 5 is not a translation",
+    );
+    refuse(
+        json!({"name": "hsg_s", "component": 1, "nodes": [3, 4], "weights": [1.0]}),
+        "1 weights for 2 nodes",
+    );
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    v["points"] = json!([{"name": "hsg_rot", "kind": "rotational", "terms": [{"coordinate": "hsg_seat", "factor": 1.0}]}]);
+    v["springs"][2]["from"] = json!("hsg_rot");
+    let e = Model::from_json_in(&v.to_string(), "bad", path.parent())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("springs[2].from") && e.contains("rotational output point"),
+        "{e}"
+    );
+}

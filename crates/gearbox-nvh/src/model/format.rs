@@ -287,6 +287,23 @@ pub struct Superelement {
     pub modal_damping: Option<ModalDamping>,
     /// Recovered output points (see [`SuperelementOutputs`]).
     pub outputs: Option<SuperelementOutputs>,
+    /// Averaging points (RBE3-like spiders) over interface nodes, as output points that
+    /// springs and dampers (mounts) attach to.
+    #[serde(default)]
+    pub spiders: Vec<Spider>,
+}
+
+/// The weighted mean of one component over several interface nodes: `u = sum w_i u_i / sum w_i`
+/// (an RBE3 element's reference motion for a translational component).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Spider {
+    pub name: String,
+    /// 1-3 (x, y, z).
+    pub component: u8,
+    pub nodes: Vec<u64>,
+    /// One positive weight per node; absent: equal weights.
+    pub weights: Option<Vec<f64>>,
 }
 
 /// Damping ratios of a superelement's modes: one for all (`ratio`) or one per modal coordinate

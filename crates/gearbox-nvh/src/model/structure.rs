@@ -66,10 +66,10 @@ impl Structure {
         let mut k_s = DMatrix::zeros(n, n);
         let mut c_extra = DMatrix::zeros(n, n);
         for s in &model.springs {
-            add_link(&mut k_s, index(&s.from), index(&s.to), s.stiffness);
+            add_spider_or_link(&mut k_s, model, &index, &s.from, &s.to, s.stiffness);
         }
         for d in &model.dampers {
-            add_link(&mut c_extra, index(&d.from), index(&d.to), d.damping);
+            add_spider_or_link(&mut c_extra, model, &index, &d.from, &d.to, d.damping);
         }
         for b in &model.bearings {
             add_link(&mut k_s, index(&b.from), index(&b.to), b.stiffness);
@@ -261,6 +261,39 @@ impl Structure {
     pub fn index_of(&self, name: &str) -> Option<usize> {
         self.names.iter().position(|x| x == name)
     }
+}
+
+/// A spring or damper between coordinates ([`add_link`]), or with an output point at an end:
+/// `value g g^T`, `g` the point's terms (+ at `from`, - at `to`; ground contributes nothing).
+fn add_spider_or_link(
+    k: &mut DMatrix<f64>,
+    model: &ModelFile,
+    index: &dyn Fn(&str) -> Option<usize>,
+    from: &str,
+    to: &str,
+    value: f64,
+) {
+    let is_point = |n: &str| model.points.iter().any(|p| p.name == n);
+    if !is_point(from) && !is_point(to) {
+        return add_link(k, index(from), index(to), value);
+    }
+    let ends = [
+        Projection {
+            coordinate: from.to_string(),
+            factor: 1.0,
+        },
+        Projection {
+            coordinate: to.to_string(),
+            factor: -1.0,
+        },
+    ];
+    let mut g = DVector::<f64>::zeros(k.nrows());
+    for (c, f) in model.expand_terms(&ends) {
+        if let Some(i) = index(&c) {
+            g[i] += f;
+        }
+    }
+    *k += &g * g.transpose() * value;
 }
 
 fn add_link(k: &mut DMatrix<f64>, a: Option<usize>, b: Option<usize>, value: f64) {

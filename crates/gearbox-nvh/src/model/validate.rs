@@ -99,7 +99,7 @@ pub fn check(model: &ModelFile) -> Vec<FieldError> {
     for (i, s) in model.springs.iter().enumerate() {
         let p = format!("springs[{i}]");
         c.element_name(&format!("{p}.name"), &s.name, &PREFIXES);
-        check_link(&mut c, &p, &s.from, &s.to, &coords);
+        check_link_or_point(&mut c, &p, &s.from, &s.to, &coords, &model.points);
         c.non_negative(&format!("{p}.stiffness"), s.stiffness);
         let unit = if coords.get(&s.from) == Some(&CoordinateKind::Rotational) {
             "N.m/rad"
@@ -116,7 +116,7 @@ pub fn check(model: &ModelFile) -> Vec<FieldError> {
     for (i, d) in model.dampers.iter().enumerate() {
         let p = format!("dampers[{i}]");
         c.element_name(&format!("{p}.name"), &d.name, &PREFIXES);
-        check_link(&mut c, &p, &d.from, &d.to, &coords);
+        check_link_or_point(&mut c, &p, &d.from, &d.to, &coords, &model.points);
         c.non_negative(&format!("{p}.damping"), d.damping);
     }
     c.non_negative("rayleigh.alpha", model.rayleigh.alpha);
@@ -314,6 +314,42 @@ fn check_coordinate_ref(
             path,
             format!("`{name}` is a modal coordinate of a superelement, not an interface DOF: attach to a grid point's DOF (component 1-6) that the superelement keeps"),
         );
+    }
+}
+
+/// A spring's or damper's ends: coordinates (see [`check_link`]), or translational output
+/// points (a spider: the weighted average of several DOFs, RBE3-like) to a translational
+/// coordinate, another such point or ground.
+fn check_link_or_point(
+    c: &mut Checker,
+    p: &str,
+    from: &str,
+    to: &str,
+    coords: &HashMap<String, CoordinateKind>,
+    points: &[OutputPoint],
+) {
+    let point = |name: &str| points.iter().find(|x| x.name == name);
+    if point(from).is_none() && point(to).is_none() {
+        return check_link(c, p, from, to, coords);
+    }
+    for (field, name) in [("from", from), ("to", to)] {
+        let q = format!("{p}.{field}");
+        match point(name) {
+            Some(x) if x.kind != CoordinateKind::Translational => c.fail(
+                q,
+                format!("`{name}` is a rotational output point: springs and dampers attach to translational ones"),
+            ),
+            Some(_) => {}
+            None => {
+                check_coordinate_ref(c, &q, name, coords, true);
+                if coords.get(name) == Some(&CoordinateKind::Rotational) {
+                    c.fail(q, format!("`{name}` is rotational, the other end a translational output point"));
+                }
+            }
+        }
+    }
+    if from == to {
+        c.fail(format!("{p}.to"), format!("connects `{from}` to itself"));
     }
 }
 

@@ -7,7 +7,7 @@
 use super::{dmig, dofmap, mtx, Dof, Matrices, ReadError};
 use crate::model::format::{
     Coordinate, CoordinateKind, MatrixElement, ModalDamping, ModelFile, OutputPoint, Projection,
-    Superelement, SuperelementOutputs, Units,
+    Spider, Superelement, SuperelementOutputs, Units,
 };
 use crate::model::validate::PREFIXES;
 use crate::model::FieldError;
@@ -75,7 +75,7 @@ fn expand(se: &Superelement, dir: Option<&Path>, path: &str) -> Result<Expanded,
             &format!("{path}.modal_damping"),
         )?;
     }
-    let points = match &se.outputs {
+    let mut points = match &se.outputs {
         Some(o) => {
             let p = format!("{path}.outputs");
             output_points(
@@ -90,6 +90,10 @@ fn expand(se: &Superelement, dir: Option<&Path>, path: &str) -> Result<Expanded,
         }
         None => Vec::new(),
     };
+    for (j, sp) in se.spiders.iter().enumerate() {
+        let p = format!("{path}.spiders[{j}]");
+        points.push(spider_point(sp, &matrices.dofs, &element.coordinates, &p)?);
+    }
     Ok((coordinates, element, points))
 }
 
@@ -425,6 +429,64 @@ fn output_points(
                 .collect(),
         })
         .collect())
+}
+
+/// A spider as an output point over the superelement's coordinates.
+fn spider_point(
+    sp: &Spider,
+    dofs: &[Dof],
+    coordinates: &[String],
+    path: &str,
+) -> Result<OutputPoint, Vec<FieldError>> {
+    let fail = |field: &str, r: String| Err(vec![FieldError::new(format!("{path}{field}"), r)]);
+    if !(1..=3).contains(&sp.component) {
+        return fail(
+            ".component",
+            format!("{} is not a translation (1-3)", sp.component),
+        );
+    }
+    if sp.nodes.is_empty() {
+        return fail(".nodes", "at least one node is needed".into());
+    }
+    let weights = sp
+        .weights
+        .clone()
+        .unwrap_or_else(|| vec![1.0; sp.nodes.len()]);
+    if weights.len() != sp.nodes.len() {
+        return fail(
+            ".weights",
+            format!("{} weights for {} nodes", weights.len(), sp.nodes.len()),
+        );
+    }
+    if let Some(w) = weights.iter().find(|w| !(w.is_finite() && **w > 0.0)) {
+        return fail(
+            ".weights",
+            format!("a weight is positive and finite, got {w}"),
+        );
+    }
+    let total: f64 = weights.iter().sum();
+    let mut terms = Vec::new();
+    for (k, (&node, w)) in sp.nodes.iter().zip(&weights).enumerate() {
+        let d = Dof {
+            node,
+            component: sp.component,
+        };
+        let Some(i) = dofs.iter().position(|x| *x == d) else {
+            return fail(
+                &format!(".nodes[{k}]"),
+                format!("{d} is not a DOF of the superelement"),
+            );
+        };
+        terms.push(Projection {
+            coordinate: coordinates[i].clone(),
+            factor: w / total,
+        });
+    }
+    Ok(OutputPoint {
+        name: sp.name.clone(),
+        kind: CoordinateKind::Translational,
+        terms,
+    })
 }
 
 fn to_model(
