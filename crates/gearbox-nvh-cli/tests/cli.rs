@@ -178,6 +178,19 @@ fn a_modal_sweep_of_the_superelement_model_reports_its_truncation_and_outputs() 
     let m = read_json(&dir.join("sweep.csv.manifest.json"));
     assert_eq!(m["parameters"]["method"], "modal");
     assert_eq!(m["parameters"]["modal"]["modes_kept"], 4);
+    // The manifest identifies the superelement's files as well as the model file.
+    let files = m["model"]["files"].as_array().unwrap();
+    let mass = files
+        .iter()
+        .find(|f| f["path"] == "superelement/housing_mass.mtx")
+        .expect("the mass file is in the manifest");
+    let bytes = std::fs::read(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../models/superelement/housing_mass.mtx"
+    ))
+    .unwrap();
+    assert_eq!(mass["sha256"], gearbox_nvh_cli::cli::sha256_hex(&bytes));
+    assert_eq!(files.len(), 5);
     // A basis too small is flagged.
     let run = tool()
         .args([

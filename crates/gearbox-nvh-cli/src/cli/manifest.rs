@@ -44,6 +44,7 @@ pub fn manifest_json(rec: &RunRecord) -> Value {
             "source": rec.model.source,
             "name": rec.model.model.spec().name,
             "sha256": rec.model.sha256,
+            "files": rec.model.files.iter().map(|(path, sha)| json!({"path": path, "sha256": sha})).collect::<Vec<_>>(),
             "parameters": model_parameters,
         },
         "parameters": rec.parameters,

@@ -64,6 +64,31 @@ pub struct LoadedModel {
     /// The file path, or `<built-in benchmark>`.
     pub source: String,
     pub sha256: String,
+    /// The files the model reads besides itself (a superelement's matrices and maps): path as
+    /// written in the model, SHA-256.
+    pub files: Vec<(String, String)>,
+}
+
+/// The superelement files of a model text and their SHA-256 (read relative to `dir`); empty
+/// for a text that is not a generic model file (a drivetrain).
+fn input_files(text: &str, dir: Option<&Path>) -> Result<Vec<(String, String)>, String> {
+    let Ok(spec) = serde_json::from_str::<gearbox_nvh::model::ModelFile>(text) else {
+        return Ok(Vec::new());
+    };
+    let mut out = Vec::new();
+    for se in &spec.superelements {
+        for f in gearbox_nvh::superelement::attach::files(se) {
+            let path = dir.map_or_else(|| PathBuf::from(f), |d| d.join(f));
+            let bytes = std::fs::read(&path).map_err(|e| {
+                format!(
+                    "superelement file `{}`: cannot be read: {e}",
+                    path.display()
+                )
+            })?;
+            out.push((f.to_string(), sha256_hex(&bytes)));
+        }
+    }
+    Ok(out)
 }
 
 /// Load the named model file, or the built-in benchmark when none is named.
@@ -73,6 +98,7 @@ pub fn load_model(path: Option<&Path>) -> Result<LoadedModel, String> {
             model: Model::benchmark(),
             source: "<built-in benchmark>".into(),
             sha256: sha256_hex(BENCHMARK_JSON.as_bytes()),
+            files: Vec::new(),
         }),
         Some(p) => {
             let bytes = std::fs::read(p)
@@ -85,6 +111,7 @@ pub fn load_model(path: Option<&Path>) -> Result<LoadedModel, String> {
                 model,
                 source: p.display().to_string(),
                 sha256: sha256_hex(&bytes),
+                files: input_files(&text, p.parent())?,
             })
         }
     }
