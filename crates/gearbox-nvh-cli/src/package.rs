@@ -152,29 +152,23 @@ fn superelement_resources(
     model_json: &str,
     dir: Option<&Path>,
 ) -> Result<Vec<(String, Vec<u8>)>, String> {
-    let Ok(spec) = serde_json::from_str::<gearbox_nvh::model::ModelFile>(model_json) else {
-        return Ok(Vec::new());
-    };
     let mut out = Vec::new();
-    for se in &spec.superelements {
-        for f in gearbox_nvh::superelement::attach::files(se) {
-            let inside = Path::new(f)
-                .components()
-                .all(|c| matches!(c, std::path::Component::Normal(_)));
-            if !inside || f.contains('\\') {
-                return Err(format!("superelement `{}`: the file `{f}` must be a relative path below the model file's directory (no `..`, not absolute) to be shipped in the FMU's resources", se.name));
-            }
-            let path = dir.map_or_else(|| PathBuf::from(f), |d| d.join(f));
-            let data = std::fs::read(&path)
-                .map_err(|e| format!("superelement `{}`: {}: {e}", se.name, path.display()))?;
-            if f == MODEL_FILE || gearbox_nvh_fmu::instance::EXCITATION_FILES.contains(&f) {
-                return Err(format!(
-                    "superelement `{}`: the file name `{f}` is reserved in resources/",
-                    se.name
-                ));
-            }
-            out.push((f.to_string(), data));
+    for (se, f) in gearbox_nvh::superelement::attach::referenced_files(model_json) {
+        let inside = Path::new(&f)
+            .components()
+            .all(|c| matches!(c, std::path::Component::Normal(_)));
+        if !inside || f.contains('\\') {
+            return Err(format!("superelement `{se}`: the file `{f}` must be a relative path below the model file's directory (no `..`, not absolute) to be shipped in the FMU's resources"));
         }
+        if f == MODEL_FILE || gearbox_nvh_fmu::instance::EXCITATION_FILES.contains(&f.as_str()) {
+            return Err(format!(
+                "superelement `{se}`: the file name `{f}` is reserved in resources/"
+            ));
+        }
+        let path = dir.map_or_else(|| PathBuf::from(&f), |d| d.join(&f));
+        let data = std::fs::read(&path)
+            .map_err(|e| format!("superelement `{se}`: {}: {e}", path.display()))?;
+        out.push((f, data));
     }
     Ok(out)
 }

@@ -72,23 +72,19 @@ pub struct LoadedModel {
 /// The superelement files of a model text and their SHA-256 (read relative to `dir`); empty
 /// for a text that is not a generic model file (a drivetrain).
 fn input_files(text: &str, dir: Option<&Path>) -> Result<Vec<(String, String)>, String> {
-    let Ok(spec) = serde_json::from_str::<gearbox_nvh::model::ModelFile>(text) else {
-        return Ok(Vec::new());
-    };
-    let mut out = Vec::new();
-    for se in &spec.superelements {
-        for f in gearbox_nvh::superelement::attach::files(se) {
-            let path = dir.map_or_else(|| PathBuf::from(f), |d| d.join(f));
+    gearbox_nvh::superelement::attach::referenced_files(text)
+        .into_iter()
+        .map(|(se, f)| {
+            let path = dir.map_or_else(|| PathBuf::from(&f), |d| d.join(&f));
             let bytes = std::fs::read(&path).map_err(|e| {
                 format!(
-                    "superelement file `{}`: cannot be read: {e}",
+                    "superelement `{se}`: {}: cannot be read: {e}",
                     path.display()
                 )
             })?;
-            out.push((f.to_string(), sha256_hex(&bytes)));
-        }
-    }
-    Ok(out)
+            Ok((f, sha256_hex(&bytes)))
+        })
+        .collect()
 }
 
 /// Load the named model file, or the built-in benchmark when none is named.

@@ -44,11 +44,13 @@ pub fn modal(modes: &Modes, omega: f64, force: &CVector, retained: usize) -> CVe
 /// Complex load amplitude of mesh order `order` at circular frequency `omega`: the equivalent
 /// mesh force plus the transmission-error harmonic `G^T (k_mean + i w c_m) E_h`, for every mesh.
 pub fn mesh_order_load(spec: &ModelFile, s: &Structure, order: u32, omega: f64) -> CVector {
+    load_of_amplitudes(s, &mesh_order_amplitudes(spec, s, order, omega))
+}
+
+/// `sum_j amp_j g_j` over the meshes' line-of-action rows.
+pub fn load_of_amplitudes(s: &Structure, amps: &[Complex64]) -> CVector {
     let mut f = CVector::zeros(s.dof());
-    for (amp, row) in mesh_order_amplitudes(spec, s, order, omega)
-        .into_iter()
-        .zip(&s.meshes)
-    {
+    for (amp, row) in amps.iter().zip(&s.meshes) {
         for i in 0..s.dof() {
             f[i] += amp * row.g[i];
         }

@@ -2,7 +2,7 @@
 //! (`f = order * z_p * rpm / 60`, with z_p of the first mesh), so every point is physical.
 
 use super::acoustics::{equivalent_radiated_power, power_level, receiver_pressure, spl_of_peak};
-use super::harmonic::{direct, mesh_order_amplitudes, mesh_order_load, ModalSolver};
+use super::harmonic::{direct, load_of_amplitudes, mesh_order_amplitudes, ModalSolver};
 use super::mesh_frequency;
 use super::modes::Modes;
 use crate::model::{Model, Structure};
@@ -135,11 +135,11 @@ impl<'a> OrderEvaluator<'a> {
         let f = mesh_frequency(f64::from(self.order), self.teeth, rpm);
         let omega = 2.0 * PI * f;
         let spec = self.model.spec();
-        let load = mesh_order_load(spec, &self.structure, self.order, omega);
+        let amps = mesh_order_amplitudes(spec, &self.structure, self.order, omega);
+        let load = load_of_amplitudes(&self.structure, &amps);
         let q = match &self.modal {
             Some(m) => {
                 let mut q = m.modal_part(omega, &load);
-                let amps = mesh_order_amplitudes(spec, &self.structure, self.order, omega);
                 for (amp, r) in amps.iter().zip(&self.residuals) {
                     for (qi, ri) in q.iter_mut().zip(r.iter()) {
                         *qi += amp * ri;

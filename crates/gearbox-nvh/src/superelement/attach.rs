@@ -50,6 +50,22 @@ pub fn files(se: &Superelement) -> Vec<&str> {
     out
 }
 
+/// `(superelement name, file)` for every file the superelements of a model text read (paths as
+/// written, relative to the model file); empty for text that is not a generic model file.
+pub fn referenced_files(model_text: &str) -> Vec<(String, String)> {
+    let Ok(spec) = serde_json::from_str::<ModelFile>(model_text) else {
+        return Vec::new();
+    };
+    spec.superelements
+        .iter()
+        .flat_map(|se| {
+            files(se)
+                .into_iter()
+                .map(|f| (se.name.clone(), f.to_string()))
+        })
+        .collect()
+}
+
 type Expanded = (Vec<Coordinate>, MatrixElement, Vec<OutputPoint>);
 
 fn expand(se: &Superelement, dir: Option<&Path>, path: &str) -> Result<Expanded, Vec<FieldError>> {
