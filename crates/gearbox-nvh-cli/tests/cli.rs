@@ -204,6 +204,45 @@ fn a_modal_sweep_of_the_superelement_model_reports_its_truncation_and_outputs() 
 }
 
 #[test]
+fn simulate_in_modal_coordinates_reports_its_basis() {
+    let dir = scratch("simulate_modal");
+    let csv = dir.join("run.csv");
+    let model = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../models/benchmark_superelement.json"
+    );
+    let run = tool()
+        .args(["simulate", model, "--t-end", "0.005", "--dt-out", "1e-4"])
+        .args(["--modal-cutoff", "1000", "--out"])
+        .arg(&csv)
+        .run_ok();
+    let out = cli::stdout(&run);
+    assert!(out.contains("modal coordinates: "), "{out}");
+    assert!(out.contains("static corrections for 4 DOFs"), "{out}");
+    let m = read_json(&dir.join("run.csv.manifest.json"));
+    let modal = &m["parameters"]["modal"];
+    assert_eq!(modal["cutoff_hz"], 1000.0);
+    assert_eq!(modal["dof"], 4);
+    let kept = modal["modes"].as_u64().unwrap() + modal["corrections"].as_u64().unwrap();
+    assert!((1..4).contains(&kept), "{modal}");
+    let header = std::fs::read_to_string(&csv).unwrap();
+    assert!(header
+        .lines()
+        .next()
+        .unwrap()
+        .contains("sol_modal_truncation"));
+    let run = tool()
+        .args(["simulate", model, "--t-end", "0.001", "--modal-cutoff=-5"])
+        .run();
+    assert!(!run.status.success());
+    assert!(
+        cli::stderr(&run).contains("modal_cutoff"),
+        "{}",
+        cli::stderr(&run)
+    );
+}
+
+#[test]
 fn montecarlo_with_variations_on_the_command_line() {
     let dir = scratch("mc");
     let (csv, png) = (dir.join("mc.csv"), dir.join("mc.png"));

@@ -153,18 +153,20 @@ import sys
 import numpy as np
 from fmpy import simulate_fmu
 fmu, out, names = sys.argv[1], sys.argv[2], sys.argv[3].split(",")
-r = simulate_fmu(fmu, stop_time=0.02, output_interval=1e-4, output=names)
+start = dict((k, float(v)) for k, v in (a.split("=") for a in sys.argv[4:]))
+r = simulate_fmu(fmu, stop_time=0.02, output_interval=1e-4, output=names, start_values=start)
 np.savetxt(out, np.column_stack([r[n] for n in ["time"] + names]), delimiter=",")
 "#;
 
 /// A superelement model's FMU holds its matrix files in resources/ and, run by fmpy, gives the
-/// library's transient (the same solver on the same grid: to rounding).
+/// library's transient (the same solver on the same grid: to rounding); the DMIG one in modal
+/// coordinates (`sol_modal_cutoff`, a truncated basis), like the library's modal run.
 #[test]
 fn superelement_fmus_ship_their_matrices_and_fmpy_matches_the_library() {
     let names = ["hsg_panel_u", "hsg_seat_a", "hsg_wall_v", "ac_p", "ac_erp"];
-    for file in [
-        "benchmark_superelement.json",
-        "benchmark_superelement_dmig.json",
+    for (file, cutoff) in [
+        ("benchmark_superelement.json", 0.0),
+        ("benchmark_superelement_dmig.json", 1000.0),
     ] {
         let path = root().join("models").join(file);
         let (model, fmu) = package(&path, "superelement");
@@ -191,6 +193,7 @@ fn superelement_fmus_ship_their_matrices_and_fmpy_matches_the_library() {
             .arg(&fmu)
             .arg(&csv)
             .arg(names.join(","))
+            .arg(format!("sol_modal_cutoff={cutoff}"))
             .output()
             .expect("run python");
         assert!(
@@ -204,11 +207,18 @@ fn superelement_fmus_ship_their_matrices_and_fmpy_matches_the_library() {
             .map(|l| l.split(',').map(|x| x.trim().parse().unwrap()).collect())
             .collect();
         assert_eq!(rows.len(), 201);
-        let mut sim = gearbox_nvh::transient::Simulator::new(
-            &model,
-            &gearbox_nvh::transient::SolverOptions::from_model(&model),
-        )
-        .unwrap();
+        let options = gearbox_nvh::transient::SolverOptions {
+            modal_cutoff: cutoff,
+            ..gearbox_nvh::transient::SolverOptions::from_model(&model)
+        };
+        let mut sim = gearbox_nvh::transient::Simulator::new(&model, &options).unwrap();
+        if cutoff > 0.0 {
+            let b = sim.basis().unwrap();
+            assert!(
+                b.len() < b.dof() && b.corrections > 0,
+                "{file}: a truncated basis"
+            );
+        }
         let specs = gearbox_nvh::transient::Simulator::output_specs(&model);
         let idx: Vec<usize> = names
             .iter()

@@ -93,6 +93,7 @@ fn unit_info(unit: &str) -> Option<(&'static str, [i32; 8], f64)> {
         "kg.m2" => ("MomentOfInertia", k(1, 2, 0, 0), 1.0),
         "N.m/rad" => ("RotationalStiffness", k(1, 2, -2, -1), 1.0),
         "1/s" => ("InverseTime", k(0, 0, -1, 0), 1.0),
+        "Hz" => ("Frequency", k(0, 0, -1, 0), 1.0),
         "1/s2" => ("InverseTimeSquared", k(0, 0, -2, 0), 1.0),
         "N.m.s/rad" => ("RotationalDamping", k(1, 2, -1, -1), 1.0),
         "s" => ("Time", k(0, 0, 1, 0), 1.0),

@@ -12,54 +12,12 @@
 
 use gearbox_nvh::analysis::sweep::{sweep_with, OrderEvaluator};
 use gearbox_nvh::model::Model;
-use nalgebra::DMatrix;
-use std::path::Path;
 use std::time::Instant;
-use test_support::housing::{benchmark_with_housing, craig_bampton, write_housing};
+use test_support::housing::{growth_exponent, write_wall_superelement};
 
 const POINTS: usize = 500;
 const FROM: f64 = 1000.0;
 const TO: f64 = 6000.0;
-
-/// The wall: n inner masses of 25 kg / n (the benchmark's wall mass spread), springs keeping
-/// k34 = 4e8 N/m in series; seat 12 kg, panel 25 kg at the ends.
-fn wall(inner: usize) -> (DMatrix<f64>, DMatrix<f64>) {
-    let n = inner + 2;
-    let mut m = DMatrix::zeros(n, n);
-    m[(0, 0)] = 12.0;
-    m[(n - 1, n - 1)] = 25.0;
-    for i in 1..=inner {
-        m[(i, i)] = 25.0 / inner as f64;
-    }
-    let k_link = 4e8 * (inner + 1) as f64;
-    let mut k = DMatrix::zeros(n, n);
-    for i in 0..n - 1 {
-        k[(i, i)] += k_link;
-        k[(i + 1, i + 1)] += k_link;
-        k[(i, i + 1)] -= k_link;
-        k[(i + 1, i)] -= k_link;
-    }
-    (m, k)
-}
-
-/// Write the reduced wall and a model text over it; returns the text (the FE side's work).
-fn write_superelement(dofs: usize, dir: &Path) -> String {
-    let (m, k) = wall(dofs - 2);
-    let r = craig_bampton(&k, &m, &[0, dofs - 1], dofs - 2);
-    let (mr, kr) = (r.m, r.k);
-    write_housing(dir, &mr, &kr);
-    let v = benchmark_with_housing();
-    v.to_string()
-}
-
-fn slope(xs: &[f64], ys: &[f64]) -> f64 {
-    let (lx, ly): (Vec<f64>, Vec<f64>) = xs.iter().zip(ys).map(|(x, y)| (x.ln(), y.ln())).unzip();
-    let n = lx.len() as f64;
-    let (mx, my) = (lx.iter().sum::<f64>() / n, ly.iter().sum::<f64>() / n);
-    let sxy: f64 = lx.iter().zip(&ly).map(|(x, y)| (x - mx) * (y - my)).sum();
-    let sxx: f64 = lx.iter().map(|x| (x - mx) * (x - mx)).sum();
-    sxy / sxx
-}
 
 fn main() {
     let max_n: usize = std::env::args().nth(1).map_or(1000, |a| a.parse().unwrap());
@@ -78,7 +36,7 @@ fn main() {
     let (mut ns, mut t_direct, mut t_modal) = (Vec::new(), Vec::new(), Vec::new());
     for &n in &sizes {
         let here = dir.join(n.to_string());
-        let text = write_superelement(n, &here);
+        let text = write_wall_superelement(n, &here).to_string();
         let t = Instant::now();
         let model = Model::from_json_in(&text, "scale", Some(&here)).unwrap();
         let load = t.elapsed().as_secs_f64();
@@ -135,21 +93,12 @@ fn main() {
         t_direct.push(direct_s);
         t_modal.push(modal_s);
     }
-    let big = |v: &[f64]| {
-        v.iter()
-            .zip(&ns)
-            .filter(|(_, &n)| n >= 100.0)
-            .map(|(t, _)| *t)
-            .collect::<Vec<_>>()
-    };
-    let nb: Vec<f64> = ns.iter().copied().filter(|&n| n >= 100.0).collect();
-    if nb.len() >= 2 {
+    if let (Some((d, first, last)), Some((m, _, _))) = (
+        growth_exponent(&ns, &t_direct, 100.0),
+        growth_exponent(&ns, &t_modal, 100.0),
+    ) {
         println!(
-            "\ngrowth exponent from {} to {} DOFs: direct sweep {:.2}, modal sweep {:.2}",
-            nb[0],
-            nb[nb.len() - 1],
-            slope(&nb, &big(&t_direct)),
-            slope(&nb, &big(&t_modal))
+            "\ngrowth exponent from {first} to {last} DOFs: direct sweep {d:.2}, modal sweep {m:.2}"
         );
     }
 }

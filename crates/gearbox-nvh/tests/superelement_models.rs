@@ -18,7 +18,7 @@ use nalgebra::DMatrix;
 use serde_json::json;
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
-use test_support::housing::{benchmark_with_housing, craig_bampton, write_housing};
+use test_support::housing::{benchmark_with_housing, craig_bampton, write_housing, Chain};
 
 const MODELS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/");
 
@@ -71,61 +71,30 @@ fn the_wall_stiffness_parameter_scales_the_superelement() {
     assert!(model.with_parameter("hsg_k34", -1.0).is_err());
 }
 
-/// A housing chain: seat (boundary), `n` inner masses, panel (boundary); springs between
-/// neighbours. Full mass and stiffness over [seat, inner..., panel].
-struct Chain {
-    masses: Vec<f64>,
-    springs: Vec<f64>,
-}
-
-impl Chain {
-    fn new(n: usize) -> Chain {
-        let mut masses = vec![12.0];
-        masses.extend((0..n).map(|i| 0.4 + 0.05 * i as f64));
-        masses.push(25.0);
-        let springs = (0..=n).map(|i| 3.0e9 * (1.0 + 0.1 * i as f64)).collect();
-        Chain { masses, springs }
-    }
-
-    fn matrices(&self) -> (DMatrix<f64>, DMatrix<f64>) {
-        let n = self.masses.len();
-        let m = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(self.masses.clone()));
-        let mut k = DMatrix::zeros(n, n);
-        for (i, &ki) in self.springs.iter().enumerate() {
-            k[(i, i)] += ki;
-            k[(i + 1, i + 1)] += ki;
-            k[(i, i + 1)] -= ki;
-            k[(i + 1, i)] -= ki;
+/// The benchmark with this chain as its housing, lumped: coordinates `hsg_c<i>` inside.
+fn lumped_model(chain: &Chain) -> Model {
+    benchmark_with(|v| {
+        let n = chain.masses.len();
+        let mut coords: Vec<serde_json::Value> = v["coordinates"].as_array().unwrap()[..2].to_vec();
+        let mut springs: Vec<serde_json::Value> = vec![
+            v["springs"][0].clone(),
+            v["springs"][1].clone(),
+            json!({"name": "hsg_k4", "from": "hsg_panel", "to": "ground", "stiffness": 1.5e8}),
+        ];
+        let name = |i: usize| match i {
+            0 => "hsg_seat".to_string(),
+            i if i == n - 1 => "hsg_panel".to_string(),
+            i => format!("hsg_c{i}"),
+        };
+        for (i, m) in chain.masses.iter().enumerate() {
+            coords.push(json!({"name": name(i), "kind": "translational", "mass": m}));
         }
-        (m, k)
-    }
-
-    /// The benchmark with this chain as its housing, lumped: coordinates `hsg_c<i>` inside.
-    fn lumped_model(&self) -> Model {
-        benchmark_with(|v| {
-            let n = self.masses.len();
-            let mut coords: Vec<serde_json::Value> =
-                v["coordinates"].as_array().unwrap()[..2].to_vec();
-            let mut springs: Vec<serde_json::Value> = vec![
-                v["springs"][0].clone(),
-                v["springs"][1].clone(),
-                json!({"name": "hsg_k4", "from": "hsg_panel", "to": "ground", "stiffness": 1.5e8}),
-            ];
-            let name = |i: usize| match i {
-                0 => "hsg_seat".to_string(),
-                i if i == n - 1 => "hsg_panel".to_string(),
-                i => format!("hsg_c{i}"),
-            };
-            for (i, m) in self.masses.iter().enumerate() {
-                coords.push(json!({"name": name(i), "kind": "translational", "mass": m}));
-            }
-            for (i, k) in self.springs.iter().enumerate() {
-                springs.push(json!({"name": format!("hsg_s{i}"), "from": name(i), "to": name(i + 1), "stiffness": k}));
-            }
-            v["coordinates"] = json!(coords);
-            v["springs"] = json!(springs);
-        })
-    }
+        for (i, k) in chain.springs.iter().enumerate() {
+            springs.push(json!({"name": format!("hsg_s{i}"), "from": name(i), "to": name(i + 1), "stiffness": k}));
+        }
+        v["coordinates"] = json!(coords);
+        v["springs"] = json!(springs);
+    })
 }
 
 /// The benchmark with the chain housing as a Craig-Bampton superelement of `modes` modes, its
@@ -164,7 +133,7 @@ fn frequencies(model: &Model) -> Vec<f64> {
 #[test]
 fn a_craig_bampton_housing_with_every_mode_has_the_full_models_frequencies() {
     let chain = Chain::new(12);
-    let full = frequencies(&chain.lumped_model());
+    let full = frequencies(&lumped_model(&chain));
     let (reduced, _) = reduced_model(&chain, 12, "all");
     let red = frequencies(&reduced);
     assert_eq!(full.len(), red.len());
@@ -176,7 +145,7 @@ fn a_craig_bampton_housing_with_every_mode_has_the_full_models_frequencies() {
 #[test]
 fn a_truncated_craig_bampton_housing_is_within_one_percent_below_the_cut_off() {
     let chain = Chain::new(12);
-    let full = frequencies(&chain.lumped_model());
+    let full = frequencies(&lumped_model(&chain));
     let (reduced, kept) = reduced_model(&chain, 4, "four");
     let red = frequencies(&reduced);
     // The usual rule: system modes up to about half the highest kept fixed-interface mode.
@@ -201,7 +170,7 @@ fn a_truncated_craig_bampton_housing_is_within_one_percent_below_the_cut_off() {
 #[test]
 fn the_coupled_mass_transient_matches_the_full_model_and_the_frequency_response() {
     let chain = Chain::new(6);
-    let full = chain.lumped_model();
+    let full = lumped_model(&chain);
     let (reduced, _) = reduced_model(&chain, 6, "transient");
     assert!(
         reduced.structure().m[(2, 4)] != 0.0,
@@ -542,6 +511,112 @@ fn modal_damping_gives_each_fixed_interface_mode_its_ratio() {
         &["modal_damping.ratio", "in [0, 1), got 1.5"],
     );
     refused(json!({}), &["modal_damping", "give either `ratio`"]);
+}
+
+#[test]
+fn a_loss_factor_is_hysteretic_in_the_frequency_domain_and_rayleigh_in_the_transient() {
+    let (eta, f0) = (0.04, 900.0);
+    let md = json!({"loss_factor": eta, "transient_band_hz": [f0, 3000.0]});
+    let model = with_uncoupled_mode("loss", f0, md).unwrap();
+    let s = model.structure();
+    let i = s
+        .kinds
+        .iter()
+        .position(|k| *k == gearbox_nvh::model::format::CoordinateKind::Modal)
+        .unwrap();
+    let modes = Modes::compute(&s);
+    let f = modes.frequencies_hz();
+    let j = (0..f.len())
+        .min_by(|&a, &b| (f[a] - f0).abs().total_cmp(&(f[b] - f0).abs()))
+        .unwrap();
+    // The oscillator (unit modal mass, k = w0^2) carries the loss factor alone: eta_j = eta,
+    // and no viscous damping in the frequency domain.
+    assert!(
+        (modes.loss_factor[j] - eta).abs() < 1e-12,
+        "{}",
+        modes.loss_factor[j]
+    );
+    assert!(modes.damping_ratio[j].abs() < 1e-12);
+    // Its receptance: the closed form 1 / (k (1 + i eta) - w^2), by the direct solve and by
+    // modal superposition.
+    let w0 = 2.0 * PI * f0;
+    for f in [300.0, f0, 1700.0] {
+        let w = 2.0 * PI * f;
+        let mut force =
+            nalgebra::DVector::from_element(s.dof(), num_complex::Complex64::new(0.0, 0.0));
+        force[i] = num_complex::Complex64::new(1.0, 0.0);
+        let exact = 1.0 / num_complex::Complex64::new(w0 * w0 - w * w, eta * w0 * w0);
+        let q = direct(&s, w, &force)[i];
+        let qm = gearbox_nvh::analysis::harmonic::modal(&modes, w, &force, modes.len())[i];
+        assert!(
+            (q - exact).norm() < 1e-12 * exact.norm(),
+            "{f} Hz: {q} vs {exact}"
+        );
+        assert!(
+            (qm - exact).norm() < 1e-9 * exact.norm(),
+            "{f} Hz: {qm} vs {exact}"
+        );
+    }
+    // The transient's Rayleigh equivalent gives zeta = eta / 2 at the band's ends: a free
+    // decay from a velocity is the closed-form damped oscillation with that ratio.
+    let zeta = eta / 2.0;
+    let mut sim = Simulator::new(
+        &model,
+        &SolverOptions {
+            rtol: 1e-11,
+            ..SolverOptions::default()
+        },
+    )
+    .unwrap();
+    let n = s.dof();
+    let mut v = vec![0.0; n];
+    v[i] = 1.0;
+    sim.set_initial_state(&vec![0.0; n], &v).unwrap();
+    let name = format!("{}_u", s.names[i]);
+    let k = output_index(&model, &name);
+    let wd = w0 * (1.0 - zeta * zeta).sqrt();
+    let mut worst: f64 = 0.0;
+    for step in 1..=200 {
+        let t = step as f64 * 1e-4;
+        sim.advance_to(t).unwrap();
+        let exact = (-zeta * w0 * t).exp() * (wd * t).sin() / wd;
+        worst = worst.max((sim.outputs()[k] - exact).abs());
+    }
+    println!(
+        "free decay against zeta = eta / 2: {:.2e} of the first peak",
+        worst * wd
+    );
+    assert!(worst * wd < 1e-8);
+    let refused = |md, parts: &[&str]| {
+        let e = with_uncoupled_mode("bad_loss", f0, md).unwrap_err();
+        assert_says(&e, parts);
+    };
+    refused(
+        json!({"loss_factor": 0.02}),
+        &[
+            "modal_damping.transient_band_hz",
+            "fewer than two fixed-interface modes",
+        ],
+    );
+    refused(
+        json!({"loss_factor": -0.1, "transient_band_hz": [100.0, 200.0]}),
+        &["modal_damping.loss_factor", "in [0, 1), got -0.1"],
+    );
+    refused(
+        json!({"loss_factor": 0.02, "transient_band_hz": [300.0, 200.0]}),
+        &["modal_damping.transient_band_hz", "0 < f1 < f2"],
+    );
+    refused(
+        json!({"loss_factor": 0.02, "ratio": 0.01}),
+        &["modal_damping", "not both"],
+    );
+    refused(
+        json!({"ratio": 0.01, "transient_band_hz": [100.0, 200.0]}),
+        &[
+            "modal_damping.transient_band_hz",
+            "applies to a `loss_factor` only",
+        ],
+    );
 }
 
 #[test]

@@ -123,3 +123,84 @@ pub fn craig_bampton(
         frequencies_hz,
     }
 }
+
+/// A housing chain: seat (boundary), `n` inner masses, panel (boundary); springs between
+/// neighbours. Full mass and stiffness over [seat, inner..., panel].
+pub struct Chain {
+    pub masses: Vec<f64>,
+    pub springs: Vec<f64>,
+}
+
+impl Chain {
+    pub fn new(n: usize) -> Chain {
+        let mut masses = vec![12.0];
+        masses.extend((0..n).map(|i| 0.4 + 0.05 * i as f64));
+        masses.push(25.0);
+        let springs = (0..=n).map(|i| 3.0e9 * (1.0 + 0.1 * i as f64)).collect();
+        Chain { masses, springs }
+    }
+
+    pub fn matrices(&self) -> (DMatrix<f64>, DMatrix<f64>) {
+        let n = self.masses.len();
+        let m = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(self.masses.clone()));
+        let mut k = DMatrix::zeros(n, n);
+        for (i, &ki) in self.springs.iter().enumerate() {
+            k[(i, i)] += ki;
+            k[(i + 1, i + 1)] += ki;
+            k[(i, i + 1)] -= ki;
+            k[(i + 1, i)] -= ki;
+        }
+        (m, k)
+    }
+}
+
+/// The wall: n inner masses of 25 kg / n (the benchmark's wall mass spread), springs keeping
+/// k34 = 4e8 N/m in series; seat 12 kg, panel 25 kg at the ends.
+pub fn wall(inner: usize) -> (DMatrix<f64>, DMatrix<f64>) {
+    let n = inner + 2;
+    let mut m = DMatrix::zeros(n, n);
+    m[(0, 0)] = 12.0;
+    m[(n - 1, n - 1)] = 25.0;
+    for i in 1..=inner {
+        m[(i, i)] = 25.0 / inner as f64;
+    }
+    let k_link = 4e8 * (inner + 1) as f64;
+    let mut k = DMatrix::zeros(n, n);
+    for i in 0..n - 1 {
+        k[(i, i)] += k_link;
+        k[(i + 1, i + 1)] += k_link;
+        k[(i, i + 1)] -= k_link;
+        k[(i + 1, i)] -= k_link;
+    }
+    (m, k)
+}
+
+/// Write the wall of `dofs - 2` inner masses, Craig-Bampton-reduced to seat, panel and every
+/// fixed-interface mode, into `dir`, and return the benchmark over it (the FE side's work).
+pub fn write_wall_superelement(dofs: usize, dir: &Path) -> serde_json::Value {
+    let (m, k) = wall(dofs - 2);
+    let r = craig_bampton(&k, &m, &[0, dofs - 1], dofs - 2);
+    let (mr, kr) = (r.m, r.k);
+    write_housing(dir, &mr, &kr);
+    benchmark_with_housing()
+}
+
+/// The growth exponent of a cost `y(n)`: the least-squares slope of `ln y` against `ln n` over
+/// the pairs with `n >= from` (`ys` may be shorter than `ns`: the first sizes), with the first
+/// and last `n` used; `None` with fewer than two pairs.
+pub fn growth_exponent(ns: &[f64], ys: &[f64], from: f64) -> Option<(f64, f64, f64)> {
+    let (lx, ly): (Vec<f64>, Vec<f64>) = ns
+        .iter()
+        .zip(ys)
+        .filter(|(&n, _)| n >= from)
+        .map(|(n, y)| (n.ln(), y.ln()))
+        .unzip();
+    if lx.len() < 2 {
+        return None;
+    }
+    let k = lx.len() as f64;
+    let (mx, my) = (lx.iter().sum::<f64>() / k, ly.iter().sum::<f64>() / k);
+    let sxy: f64 = lx.iter().zip(&ly).map(|(x, y)| (x - mx) * (y - my)).sum();
+    let sxx: f64 = lx.iter().map(|x| (x - mx) * (x - mx)).sum();
+    Some((sxy / sxx, lx[0].exp(), lx[lx.len() - 1].exp()))
+}

@@ -59,6 +59,11 @@ pub struct SimulateArgs {
     /// Largest internal step, s.
     #[arg(long)]
     pub max_step: Option<f64>,
+    /// Integrate in modal coordinates: the modes below this frequency, Hz, and the static
+    /// corrections of every loaded direction (0: the model's own coordinates; default: the
+    /// model file's `solver.modal_cutoff`). For large superelements.
+    #[arg(long, value_name = "HZ")]
+    pub modal_cutoff: Option<f64>,
     /// CSV: `time` and every output variable (with a manifest beside it).
     #[arg(long, value_name = "CSV")]
     pub out: Option<PathBuf>,
@@ -159,6 +164,7 @@ fn solver_options(a: &SimulateArgs, model: &gearbox_nvh::model::Model) -> Solver
     o.rtol = a.rtol.unwrap_or(o.rtol);
     o.atol = a.atol.unwrap_or(o.atol);
     o.max_step = a.max_step.unwrap_or(o.max_step);
+    o.modal_cutoff = a.modal_cutoff.unwrap_or(o.modal_cutoff);
     o
 }
 
@@ -184,6 +190,19 @@ pub fn run(a: &SimulateArgs) -> Result<(), String> {
     let model = operating_model(a, &loaded, ramp)?;
     let options = solver_options(a, &model);
     let mut sim = Simulator::new(&model, &options).map_err(|e| e.to_string())?;
+    let basis = sim.basis().map(|b| {
+        println!(
+            "modal coordinates: {} modes below {} Hz and {} static corrections for {} DOFs; truncation measure {:.2e}{}",
+            b.modes,
+            b.cutoff_hz,
+            b.corrections,
+            b.dof(),
+            b.truncation,
+            if b.truncation > 0.01 { " (above 1 %: raise --modal-cutoff)" } else { "" }
+        );
+        json!({"cutoff_hz": b.cutoff_hz, "modes": b.modes, "corrections": b.corrections,
+               "dof": b.dof(), "truncation": b.truncation})
+    });
     let specs = Simulator::output_specs(&model);
     let find = |n: &str| specs.iter().position(|s| s.name == n);
     let cols = Columns {
@@ -284,7 +303,7 @@ pub fn run(a: &SimulateArgs) -> Result<(), String> {
                 "t_end": a.t_end, "dt_out": a.dt_out, "mesh_load": a.mesh_load,
                 "drive_torque": a.drive_torque, "load_torque": a.load_torque,
                 "method": format!("{:?}", options.method), "rtol": options.rtol, "atol": options.atol,
-                "max_step": options.max_step, "steps": stats.steps, "rejected_steps": stats.rejected,
+                "max_step": options.max_step, "modal": basis, "steps": stats.steps, "rejected_steps": stats.rejected,
                 "contact_events": stats.events, "wall_seconds": wall,
                 "steady_amplitudes": amplitudes.iter().map(|(n, a, w)| json!({"coordinate": n, "u_amplitude": a, "window_s": w})).collect::<Vec<_>>(),
             }),

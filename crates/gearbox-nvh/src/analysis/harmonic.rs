@@ -14,7 +14,10 @@ pub fn direct(s: &Structure, omega: f64, force: &CVector) -> CVector {
     let c = s.c_total();
     let n = s.dof();
     let z = DMatrix::from_fn(n, n, |i, j| {
-        Complex64::new(k[(i, j)] - omega * omega * s.m[(i, j)], omega * c[(i, j)])
+        Complex64::new(
+            k[(i, j)] - omega * omega * s.m[(i, j)],
+            omega * c[(i, j)] + s.h_s[(i, j)],
+        )
     });
     z.lu()
         .solve(force)
@@ -31,7 +34,7 @@ pub fn modal(modes: &Modes, omega: f64, force: &CVector, retained: usize) -> CVe
         let w = modes.omega[r];
         let denom = Complex64::new(
             w * w - omega * omega,
-            2.0 * modes.damping_ratio[r] * w * omega,
+            2.0 * modes.damping_ratio[r] * w * omega + modes.loss_factor[r] * w * w,
         );
         let eta = f_r / denom;
         for i in 0..n {

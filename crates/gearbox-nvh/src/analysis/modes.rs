@@ -18,6 +18,9 @@ pub struct Modes {
     /// `zeta_i = phi_i^T C phi_i / (2 omega_i)`: exact for proportional damping, the usual
     /// diagonal approximation otherwise.
     pub damping_ratio: Vec<f64>,
+    /// `eta_i = phi_i^T H phi_i / omega_i^2`: each mode's share of the structural damping
+    /// (exact when it is proportional to the stiffness).
+    pub loss_factor: Vec<f64>,
 }
 
 impl Modes {
@@ -53,6 +56,7 @@ impl Modes {
             omega: all.omega[..keep].to_vec(),
             shapes: all.shapes.columns(0, keep).into_owned(),
             damping_ratio: all.damping_ratio[..keep].to_vec(),
+            loss_factor: all.loss_factor[..keep].to_vec(),
         }
     }
 
@@ -78,10 +82,22 @@ impl Modes {
                 }
             })
             .collect();
+        let loss_factor = (0..omega.len())
+            .map(|i| {
+                let phi = shapes.column(i);
+                let h = (phi.transpose() * &s.h_s * phi)[(0, 0)];
+                if omega[i] > 0.0 {
+                    h / (omega[i] * omega[i])
+                } else {
+                    0.0
+                }
+            })
+            .collect();
         Modes {
             omega,
             shapes,
             damping_ratio,
+            loss_factor,
         }
     }
 

@@ -166,6 +166,7 @@ impl<'a> Builder<'a> {
             damping: None,
             mass: None,
             parameters: Vec::new(),
+            loss: None,
         });
     }
 
@@ -801,6 +802,7 @@ impl<'a> Builder<'a> {
             damping: m.damping.as_ref().map(expand),
             mass: None,
             parameters: Vec::new(),
+            loss: None,
         });
     }
 

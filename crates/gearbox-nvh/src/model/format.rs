@@ -235,6 +235,28 @@ pub struct MatrixElement {
     /// Named parameters each block is proportional to (see [`ScaleParameter`]).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub parameters: Vec<ScaleParameter>,
+    /// Structural damping: the loss factor `eta` of `stiffness` (frequency domain:
+    /// `i eta K`) and the band whose ends get `zeta = eta / 2` from the transient's Rayleigh
+    /// equivalent `alpha M + beta K` of this element.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub loss: Option<LossFactor>,
+}
+
+/// A loss factor and the band of its viscous (Rayleigh) equivalent in the transient.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LossFactor {
+    pub eta: f64,
+    pub band_hz: [f64; 2],
+}
+
+impl LossFactor {
+    /// Rayleigh `(alpha, beta)` with `zeta(w) = alpha / (2 w) + beta w / 2 = eta / 2` at both
+    /// band ends.
+    pub fn rayleigh(&self) -> (f64, f64) {
+        let [w1, w2] = self.band_hz.map(|f| 2.0 * std::f64::consts::PI * f);
+        (self.eta * w1 * w2 / (w1 + w2), self.eta / (w1 + w2))
+    }
 }
 
 /// A named parameter that one block of a matrix element is proportional to: `value` is what the
@@ -306,13 +328,18 @@ pub struct Spider {
     pub weights: Option<Vec<f64>>,
 }
 
-/// Damping ratios of a superelement's modes: one for all (`ratio`) or one per modal coordinate
-/// in the DOF map's order (`ratios`).
+/// Damping of a superelement: a ratio for all its modes (`ratio`), one per modal coordinate in
+/// the DOF map's order (`ratios`), or a frequency-independent loss factor (`loss_factor`:
+/// structural damping `i eta K` in the frequency domain; in the transient, which must be
+/// causal, Rayleigh damping with `zeta = eta / 2` at both ends of `transient_band_hz`, by
+/// default the lowest and highest fixed-interface mode).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ModalDamping {
     pub ratio: Option<f64>,
     pub ratios: Option<Vec<f64>>,
+    pub loss_factor: Option<f64>,
+    pub transient_band_hz: Option<[f64; 2]>,
 }
 
 /// A point whose displacement is a fixed combination of coordinates, `u = sum factor_i q_i`

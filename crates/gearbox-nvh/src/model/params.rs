@@ -23,6 +23,7 @@ pub enum Target {
     SolverRtol,
     SolverAtol,
     SolverMaxStep,
+    SolverModalCutoff,
     Density,
     SoundSpeed,
     RadiatorArea(usize),
@@ -108,6 +109,11 @@ impl Parameter {
 
     fn positive(mut self) -> Parameter {
         self.positive = true;
+        self
+    }
+
+    fn non_negative(mut self) -> Parameter {
+        self.min = Some(0.0);
         self
     }
 }
@@ -314,6 +320,12 @@ fn solver_parameters(out: &mut Vec<Parameter>) {
         )
         .positive(),
     );
+    out.push(p(
+        "sol_modal_cutoff".into(),
+        "Hz",
+        "modal coordinates: cut-off of the transient's reduced basis (the linearized model's modes below it and the static corrections of every loaded direction); 0 integrates the model's own coordinates".into(),
+        Target::SolverModalCutoff,
+    ).non_negative());
 }
 
 fn stiffness_unit(model: &ModelFile, coord: &str) -> &'static str {
@@ -494,6 +506,7 @@ pub fn get(model: &ModelFile, target: Target) -> f64 {
         Target::SolverRtol => model.solver.rtol,
         Target::SolverAtol => model.solver.atol,
         Target::SolverMaxStep => model.solver.max_step,
+        Target::SolverModalCutoff => model.solver.modal_cutoff,
         Target::Density => acoustics(model).map_or(0.0, |a| a.density),
         Target::SoundSpeed => acoustics(model).map_or(0.0, |a| a.sound_speed),
         Target::RadiatorArea(i) => acoustics(model).map_or(0.0, |a| a.radiators[i].area),
@@ -559,6 +572,7 @@ pub fn set(model: &mut ModelFile, target: Target, v: f64) {
         Target::SolverRtol => model.solver.rtol = v,
         Target::SolverAtol => model.solver.atol = v,
         Target::SolverMaxStep => model.solver.max_step = v,
+        Target::SolverModalCutoff => model.solver.modal_cutoff = v,
         Target::MatrixScale(i, j) => scale_block(&mut model.matrices[i], j, v),
         Target::Density
         | Target::SoundSpeed

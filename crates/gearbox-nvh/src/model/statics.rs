@@ -6,21 +6,37 @@
 
 use nalgebra::{DMatrix, DVector};
 
-/// A support whose force law is not linear: `d = q_a - q_b`, force `sign(d) k max(|d|-c, 0)^n`
-/// on `a` (opposite on `b`).
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// A support whose force law is not linear: deflection `d = w . q` (`q_a - q_b` for a support
+/// between coordinates `a` and `b`; a combination of them in a reduced basis), force
+/// `sign(d) k max(|d|-c, 0)^n` along `w`.
+#[derive(Debug, Clone, PartialEq)]
 pub struct Contact {
-    pub a: Option<usize>,
-    pub b: Option<usize>,
+    /// The deflection's terms `(coordinate, factor)`.
+    pub w: Vec<(usize, f64)>,
     pub k: f64,
     pub clearance: f64,
     pub exponent: f64,
 }
 
 impl Contact {
+    /// The support between coordinates `a` and `b` (`None`: the ground).
+    pub fn between(
+        a: Option<usize>,
+        b: Option<usize>,
+        k: f64,
+        clearance: f64,
+        exponent: f64,
+    ) -> Contact {
+        Contact {
+            w: link_terms(a, b),
+            k,
+            clearance,
+            exponent,
+        }
+    }
+
     pub fn deflection(&self, q: &[f64]) -> f64 {
-        let at = |i: Option<usize>| i.map_or(0.0, |i| q[i]);
-        at(self.a) - at(self.b)
+        self.w.iter().map(|&(i, f)| f * q[i]).sum()
     }
 
     /// Force on `a` and tangent stiffness at deflection `d`.
@@ -35,20 +51,22 @@ impl Contact {
         (force, tangent)
     }
 
-    fn ends(&self) -> [(Option<usize>, f64); 2] {
-        [(self.a, 1.0), (self.b, -1.0)]
-    }
-
-    /// Add `tangent * w w^T` (w = +1 on a, -1 on b) to `k`.
+    /// Add `tangent * w w^T` to `k`.
     pub fn add_tangent(&self, k: &mut DMatrix<f64>, tangent: f64) {
-        for (i, si) in self.ends() {
-            for (j, sj) in self.ends() {
-                if let (Some(i), Some(j)) = (i, j) {
-                    k[(i, j)] += si * sj * tangent;
-                }
+        for &(i, si) in &self.w {
+            for &(j, sj) in &self.w {
+                k[(i, j)] += si * sj * tangent;
             }
         }
     }
+}
+
+/// The terms of `q_a - q_b` (`None`: the ground).
+pub fn link_terms(a: Option<usize>, b: Option<usize>) -> Vec<(usize, f64)> {
+    a.map(|i| (i, 1.0))
+        .into_iter()
+        .chain(b.map(|j| (j, -1.0)))
+        .collect()
 }
 
 /// Solve `k_lin q + f_c(q) = rhs` (with `r^T M q = 0` and the rigid acceleration as unknown
@@ -69,10 +87,8 @@ pub fn equilibrium(
             // An open support keeps a trace of its stiffness so that K stays regular while
             // another element carries the load.
             c.add_tangent(&mut k, tangent.max(1e-9 * c.k));
-            for (i, s) in c.ends() {
-                if let Some(i) = i {
-                    res[i] -= s * force;
-                }
+            for &(i, s) in &c.w {
+                res[i] -= s * force;
             }
         }
         let dq = match rigid {
@@ -100,10 +116,8 @@ pub fn residual(
     let mut res = rhs - k_lin * q;
     for c in contacts {
         let (force, _) = c.law(c.deflection(q.as_slice()));
-        for (i, s) in c.ends() {
-            if let Some(i) = i {
-                res[i] -= s * force;
-            }
+        for &(i, s) in &c.w {
+            res[i] -= s * force;
         }
     }
     if let Some(mr) = rigid {

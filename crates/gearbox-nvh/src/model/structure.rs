@@ -33,6 +33,13 @@ pub struct Structure {
     pub k_s: DMatrix<f64>,
     /// `alpha*M + beta*K_s` plus dampers and bearing damping, without the meshes.
     pub c_s: DMatrix<f64>,
+    /// Structural (hysteretic) damping of the frequency domain, `sum eta_e K_e` over the
+    /// matrix elements with a loss factor: the dynamic stiffness is
+    /// `K + i (H + w C) - w^2 M`.
+    pub h_s: DMatrix<f64>,
+    /// The transient's causal stand-in for `h_s`: each such element's Rayleigh equivalent
+    /// (`zeta = eta / 2` at the ends of its band), added to `c_s` there.
+    pub c_loss: DMatrix<f64>,
     pub meshes: Vec<MeshRow>,
     /// The rigid rotation per radian of the input, per coordinate of `names`.
     pub ratio: Vec<f64>,
@@ -65,6 +72,8 @@ impl Structure {
         }
         let mut k_s = DMatrix::zeros(n, n);
         let mut c_extra = DMatrix::zeros(n, n);
+        let mut h_s = DMatrix::zeros(n, n);
+        let mut c_loss = DMatrix::zeros(n, n);
         for s in &model.springs {
             add_spider_or_link(&mut k_s, model, &index, &s.from, &s.to, s.stiffness);
         }
@@ -83,6 +92,19 @@ impl Structure {
             }
             if let Some(mb) = &e.mass {
                 add_block(&mut m, &idx, mb);
+            }
+            if let Some(loss) = &e.loss {
+                let (alpha, beta) = loss.rayleigh();
+                let scaled = |a: &[Vec<f64>], f: f64| -> Vec<Vec<f64>> {
+                    a.iter()
+                        .map(|r| r.iter().map(|x| x * f).collect())
+                        .collect()
+                };
+                add_block(&mut h_s, &idx, &scaled(&e.stiffness, loss.eta));
+                add_block(&mut c_loss, &idx, &scaled(&e.stiffness, beta));
+                if let Some(mb) = &e.mass {
+                    add_block(&mut c_loss, &idx, &scaled(mb, alpha));
+                }
             }
         }
         let kinds: Vec<CoordinateKind> = model.coordinates.iter().map(|c| c.kind).collect();
@@ -115,6 +137,8 @@ impl Structure {
             m,
             k_s,
             c_s,
+            h_s,
+            c_loss,
             meshes,
             ratio: kin.ratio.clone(),
             input: kin.input,
@@ -139,6 +163,8 @@ impl Structure {
         self.m = sub(&self.m);
         self.k_s = sub(&self.k_s);
         self.c_s = sub(&self.c_s);
+        self.h_s = sub(&self.h_s);
+        self.c_loss = sub(&self.c_loss);
         let shift = |j: usize| if j > i { j - 1 } else { j };
         for mesh in &mut self.meshes {
             mesh.g = DVector::from_fn(keep.len(), |r, _| mesh.g[keep[r]]);
@@ -182,12 +208,14 @@ impl Structure {
             .bearings
             .iter()
             .filter(|b| !b.is_linear())
-            .map(|b| super::statics::Contact {
-                a: self.index_of(&b.from),
-                b: self.index_of(&b.to),
-                k: b.stiffness,
-                clearance: b.clearance,
-                exponent: b.exponent,
+            .map(|b| {
+                super::statics::Contact::between(
+                    self.index_of(&b.from),
+                    self.index_of(&b.to),
+                    b.stiffness,
+                    b.clearance,
+                    b.exponent,
+                )
             })
             .collect()
     }

@@ -95,6 +95,11 @@ pub struct SolverOptions {
     /// Largest internal step, s, > 0 (the exponential method's step).
     #[serde(default = "default_max_step")]
     pub max_step: f64,
+    /// Modal coordinates: the cut-off, Hz, of the reduced basis the transient integrates in
+    /// (the linearized model's modes below it and the static corrections of every loaded
+    /// direction; `crate::transient::basis`). 0 (the default): the model's own coordinates.
+    #[serde(default)]
+    pub modal_cutoff: f64,
 }
 
 fn default_rtol() -> f64 {
@@ -121,6 +126,7 @@ impl SolverOptions {
         rtol: 1e-8,
         atol: 1e-14,
         max_step: 1e-5,
+        modal_cutoff: 0.0,
     };
 
     /// `rtol` must lie below this (above, the error control of the pairs breaks down).
@@ -144,6 +150,15 @@ impl SolverOptions {
             } else if v <= 0.0 {
                 out.push((field, format!("must be greater than zero, got {v}")));
             }
+        }
+        let c = self.modal_cutoff;
+        if !c.is_finite() {
+            out.push(("modal_cutoff", format!("must be a finite number, got {c}")));
+        } else if c < 0.0 {
+            out.push((
+                "modal_cutoff",
+                format!("must be 0 (physical coordinates) or a positive frequency in Hz, got {c}"),
+            ));
         }
         out
     }

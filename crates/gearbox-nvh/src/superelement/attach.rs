@@ -301,6 +301,15 @@ fn add_modal_damping(
     let modal: Vec<usize> = (0..dofs.len())
         .filter(|&i| dofs[i].component == 0)
         .collect();
+    if let Some(eta) = md.loss_factor {
+        return add_loss_factor(e, &modal, md, eta, path);
+    }
+    if md.transient_band_hz.is_some() {
+        return fail(
+            format!("{path}.transient_band_hz"),
+            "applies to a `loss_factor` only".into(),
+        );
+    }
     let ratios: Vec<f64> = match (md.ratio, &md.ratios) {
         (Some(z), None) => vec![z; modal.len()],
         (None, Some(list)) if list.len() == modal.len() => list.clone(),
@@ -355,6 +364,60 @@ fn add_modal_damping(
     for (&i, z) in modal.iter().zip(&ratios) {
         c[i][i] += 2.0 * z * (k[i][i] * mass[i][i]).sqrt();
     }
+    Ok(())
+}
+
+/// A loss factor on the whole superelement's stiffness, with the band of its transient
+/// equivalent (given, or from the lowest to the highest fixed-interface mode).
+fn add_loss_factor(
+    e: &mut MatrixElement,
+    modal: &[usize],
+    md: &ModalDamping,
+    eta: f64,
+    path: &str,
+) -> Result<(), Vec<FieldError>> {
+    let fail = |p: String, r: String| Err(vec![FieldError::new(p, r)]);
+    if md.ratio.is_some() || md.ratios.is_some() {
+        return fail(
+            path.into(),
+            "give either a damping ratio (`ratio`, `ratios`) or a `loss_factor`, not both".into(),
+        );
+    }
+    if !eta.is_finite() || !(0.0..1.0).contains(&eta) {
+        return fail(
+            format!("{path}.loss_factor"),
+            format!("a loss factor is in [0, 1), got {eta}"),
+        );
+    }
+    let band = match md.transient_band_hz {
+        Some(b) => {
+            if !(b[0].is_finite() && b[1].is_finite() && b[0] > 0.0 && b[1] > b[0]) {
+                return fail(
+                    format!("{path}.transient_band_hz"),
+                    format!("needs two frequencies 0 < f1 < f2 in Hz, got {b:?}"),
+                );
+            }
+            b
+        }
+        None => {
+            let mass = e.mass.as_ref().expect("a superelement has a mass block");
+            let f: Vec<f64> = modal
+                .iter()
+                .map(|&i| (e.stiffness[i][i] / mass[i][i]).sqrt() / (2.0 * std::f64::consts::PI))
+                .filter(|f| f.is_finite() && *f > 0.0)
+                .collect();
+            let lo = f.iter().copied().fold(f64::INFINITY, f64::min);
+            let hi = f.iter().copied().fold(0.0, f64::max);
+            if f.len() < 2 || hi <= lo {
+                return fail(
+                    format!("{path}.transient_band_hz"),
+                    "is needed: the superelement has fewer than two fixed-interface modes to take the band of the transient's Rayleigh equivalent from".into(),
+                );
+            }
+            [lo, hi]
+        }
+    };
+    e.loss = Some(crate::model::format::LossFactor { eta, band_hz: band });
     Ok(())
 }
 
@@ -557,6 +620,7 @@ fn to_model(
         damping: m.damping.as_ref().map(|c| convert(c, 1)),
         mass: Some(convert(&m.mass, 2)),
         parameters: se.parameters.clone(),
+        loss: None,
     };
     (coordinates, element)
 }

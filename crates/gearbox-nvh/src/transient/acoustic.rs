@@ -88,17 +88,25 @@ pub struct Acoustics {
 }
 
 impl Acoustics {
-    pub fn new(model: &Model) -> Acoustics {
+    /// The acoustics of `model`, its radiators read through `basis` in modal coordinates.
+    pub fn new(model: &Model, basis: Option<&super::basis::Basis>) -> Acoustics {
         let s = model.structure();
         let (radiators, receivers) = match &model.spec().acoustics {
             Some(a) => (
-                a.radiators
-                    .iter()
-                    .filter_map(|r| {
-                        s.index_of(&r.coordinate)
-                            .map(|i| (i, a.density * r.area / (2.0 * PI)))
-                    })
-                    .collect(),
+                {
+                    let terms: Vec<(usize, f64)> = a
+                        .radiators
+                        .iter()
+                        .filter_map(|r| {
+                            s.index_of(&r.coordinate)
+                                .map(|i| (i, a.density * r.area / (2.0 * PI)))
+                        })
+                        .collect();
+                    match basis {
+                        Some(b) => b.project_terms(&terms),
+                        None => terms,
+                    }
+                },
                 a.receivers
                     .iter()
                     .map(|r| {

@@ -17,6 +17,7 @@
 //! exactly.
 
 pub mod acoustic;
+pub mod basis;
 pub mod state_io;
 pub mod stepped;
 pub mod system;
@@ -426,6 +427,11 @@ impl Simulator {
             "1",
             "largest unbalanced force of the static operating point the run started from, relative to the largest applied load",
         ));
+        v.push(real(
+            "sol_modal_truncation",
+            "1",
+            "modal coordinates: largest change of a loaded direction's receptance below half the cut-off when the basis is enriched, relative to its largest value (0 in the model's own coordinates)",
+        ));
         for shaft in system::shafts(&structure, spec) {
             v.push(real(
                 &format!("{}_speed", shaft.name),
@@ -478,7 +484,19 @@ impl Simulator {
             kind: SimErrorKind::Options,
             reason: format!("solver options: {reason}"),
         })?;
-        let sys = System::new(model, options.rtol, options.atol);
+        let mut sys = System::new(model, options.rtol, options.atol);
+        if options.modal_cutoff > 0.0 {
+            let basis =
+                basis::Basis::build(model, options.modal_cutoff).map_err(|why| SimError {
+                    time: 0.0,
+                    kind: SimErrorKind::Options,
+                    reason: format!(
+                        "modal coordinates (modal_cutoff {} Hz): {why}",
+                        options.modal_cutoff
+                    ),
+                })?;
+            sys = sys.in_basis(std::sync::Arc::new(basis));
+        }
         let len = sys.layout.len;
         let nroots = sys.roots.len();
         let nmodes = sys.mode.len();
@@ -517,7 +535,7 @@ impl Simulator {
             contact_events: vec![0; nmodes],
             e0: 0.0,
             energy_jumps: 0.0,
-            acoustics: Acoustics::new(model),
+            acoustics: Acoustics::new(model, sys.basis.as_deref()),
             outputs: vec![0.0; Self::output_specs(model).len()],
             stats: Stats::default(),
             last_event: None,
@@ -602,6 +620,11 @@ impl Simulator {
 
     pub fn options(&self) -> &SolverOptions {
         &self.options
+    }
+
+    /// The reduced basis of a run in modal coordinates (`modal_cutoff > 0`).
+    pub fn basis(&self) -> Option<&basis::Basis> {
+        self.sys.basis.as_deref()
     }
 
     pub fn time(&self) -> f64 {
@@ -717,7 +740,7 @@ impl Simulator {
     /// Start from the given displacements and velocities at the current time (the work
     /// integrals and the energy reference restart).
     pub fn set_initial_state(&mut self, q: &[f64], v: &[f64]) -> Result<(), SimError> {
-        let n = self.sys.n();
+        let n = self.sys.dof();
         if q.len() != n || v.len() != n {
             return Err(self.error(
                 SimErrorKind::Model,
@@ -731,8 +754,18 @@ impl Simulator {
         if q.iter().chain(v).any(|x| !x.is_finite()) {
             return Err(self.error(SimErrorKind::Model, "initial state is not finite".into()));
         }
-        self.y[..n].copy_from_slice(q);
-        self.y[n..2 * n].copy_from_slice(v);
+        match self.sys.basis.clone() {
+            // Modal coordinates: the projection (exact when the state lies in the basis).
+            Some(b) => {
+                let r = b.len();
+                self.y[..r].copy_from_slice(&b.project_state(q));
+                self.y[r..2 * r].copy_from_slice(&b.project_state(v));
+            }
+            None => {
+                self.y[..n].copy_from_slice(q);
+                self.y[n..2 * n].copy_from_slice(v);
+            }
+        }
         self.begin();
         Ok(())
     }
@@ -1181,10 +1214,11 @@ impl Simulator {
             o[k] = v;
             k += 1;
         };
-        for i in 0..n {
-            push(y[i]);
-            push(y[n + i]);
-            push(f[n + i]);
+        let (q, v, a) = (&y[..n], &y[n..2 * n], &f[n..2 * n]);
+        for i in 0..self.sys.dof() {
+            push(self.sys.coordinate(i, q));
+            push(self.sys.coordinate(i, v));
+            push(self.sys.coordinate(i, a));
         }
         for j in 0..self.sys.meshes.len() {
             let s = self.sys.mesh_state(j, t, y);
@@ -1221,8 +1255,12 @@ impl Simulator {
             None => (0.0, 0.0),
         };
         push(self.static_residual);
+        push(self.sys.basis.as_ref().map_or(0.0, |b| b.truncation));
         for shaft in &self.sys.shafts {
-            let (q, v) = shaft.index.map_or((0.0, 0.0), |i| (y[i], y[n + i]));
+            let (q, v) = (
+                system::dot(&shaft.terms, y),
+                system::dot(&shaft.terms, &y[n..]),
+            );
             push((shaft.ratio * omega + v) * (30.0 / std::f64::consts::PI));
             push(shaft.ratio * theta + q);
         }
@@ -1254,17 +1292,17 @@ impl Simulator {
     /// Time derivative `order` of output `index` where it follows from the state: of every
     /// `_u` (orders 1, 2), `_v` (order 1) and `_dte` (order 1). `None` otherwise.
     pub fn output_derivative(&self, index: usize, order: u32) -> Option<f64> {
-        let n = self.sys.n();
+        let (n, dof) = (self.sys.n(), self.sys.dof());
         let f = self.solver.stepper.f0();
-        if index < 3 * n {
+        if index < 3 * dof {
             let (i, which) = (index / 3, index % 3);
             return match (which, order) {
-                (0, 1) => Some(self.y[n + i]),
-                (0, 2) | (1, 1) => Some(f[n + i]),
+                (0, 1) => Some(self.sys.coordinate(i, &self.y[n..2 * n])),
+                (0, 2) | (1, 1) => Some(self.sys.coordinate(i, &f[n..2 * n])),
                 _ => None,
             };
         }
-        let m = index - 3 * n;
+        let m = index - 3 * dof;
         if m < 5 * self.sys.meshes.len() && m.is_multiple_of(5) && order == 1 {
             return Some(self.sys.mesh_state(m / 5, self.t, &self.y).delta_d);
         }
@@ -1456,6 +1494,7 @@ struct StateHeader {
     rtol: f64,
     atol: f64,
     max_step: f64,
+    modal_cutoff: f64,
 }
 
 impl StateHeader {
@@ -1466,6 +1505,7 @@ impl StateHeader {
             rtol: s.options.rtol,
             atol: s.options.atol,
             max_step: s.options.max_step,
+            modal_cutoff: s.options.modal_cutoff,
         }
     }
 
@@ -1479,6 +1519,7 @@ impl StateHeader {
             rtol: self.rtol,
             atol: self.atol,
             max_step: self.max_step,
+            modal_cutoff: self.modal_cutoff,
         })
     }
 }
@@ -1498,7 +1539,8 @@ impl Codec for StateHeader {
         self.method.visit(v)?;
         self.rtol.visit(v)?;
         self.atol.visit(v)?;
-        self.max_step.visit(v)
+        self.max_step.visit(v)?;
+        self.modal_cutoff.visit(v)
     }
 }
 

@@ -7,6 +7,7 @@
 //! because each element keeps the force law of its current mode (continued past the boundary
 //! until the event is located).
 
+use super::basis::Basis;
 use crate::excitation::{Excitation, MeshArg};
 use crate::model::format::{CoordinateKind, Drive, StiffnessSource};
 use crate::model::statics::Contact;
@@ -14,6 +15,7 @@ use crate::model::Model;
 use crate::signal::Signal;
 use nalgebra::DMatrix;
 use std::f64::consts::PI;
+use std::sync::Arc;
 
 /// Offsets of the work integrals after `acc` in the state.
 pub const W_EXT: usize = 0;
@@ -35,16 +37,24 @@ pub struct Layout {
     pub n_err: usize,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// A physical quantity linear in the coordinates of the equations: `(coordinate, factor)`
+/// terms. One coordinate in physical coordinates; a combination of basis vectors in a reduced
+/// basis ([`super::basis::Basis`]).
+pub type Terms = Vec<(usize, f64)>;
+
+/// `sum factor * x[coordinate]` over `terms`.
+#[inline]
+pub fn dot(terms: &[(usize, f64)], x: &[f64]) -> f64 {
+    terms.iter().map(|&(i, f)| f * x[i]).sum()
+}
+
+#[derive(Debug, Clone, PartialEq)]
 pub enum PhaseSource {
     /// `theta_p` integrated from the speed input, times the pinion's speed ratio (relative to
     /// its carrier).
     Speed { ratio: f64 },
-    /// The angle of a rotational coordinate, relative to its carrier's.
-    Coordinate {
-        pinion: usize,
-        carrier: Option<usize>,
-    },
+    /// The angle of a rotational coordinate, and its carrier's (empty without a carrier).
+    Coordinate { pinion: Terms, carrier: Terms },
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -61,7 +71,7 @@ pub struct MeshModel {
     /// Added to the mesh phase, rad (planet phasing).
     pub phase_offset: f64,
     /// The gear's rotational coordinate (tooth-indexed data in torque-driven models).
-    pub gear_coordinate: Option<usize>,
+    pub gear_coordinate: Option<Terms>,
     /// The mesh's excitation with its streamed inputs `<mesh>_te_ext` and `<mesh>_km_ext`.
     pub exc: Excitation,
     pub force_amp: f64,
@@ -72,8 +82,8 @@ pub struct MeshModel {
 #[derive(Debug, Clone, PartialEq)]
 pub struct BearingModel {
     pub name: String,
-    pub a: Option<usize>,
-    pub b: Option<usize>,
+    /// The relative displacement `d = q_from - q_to`.
+    pub d: Terms,
     pub k: f64,
     pub clearance: f64,
     pub exponent: f64,
@@ -154,9 +164,9 @@ pub struct System {
     pub meshes: Vec<MeshModel>,
     pub bearings: Vec<BearingModel>,
     /// (input, output) coordinates carrying drive and load torque (torque drive).
-    pub torque: Option<(usize, usize)>,
+    pub torque: Option<(Terms, Terms)>,
     /// Output coordinate carrying the load torque under a speed drive that holds the input.
-    pub speed_load: Option<usize>,
+    pub speed_load: Option<Terms>,
     /// Per coordinate: rigid rotation per radian of the input.
     pub ratio: Vec<f64>,
     /// The rotational coordinates with speed and angle outputs.
@@ -164,7 +174,7 @@ pub struct System {
     /// Load-sharing groups: name and member meshes.
     pub groups: Vec<(String, Vec<usize>)>,
     /// Output points: `(coordinate, factor)` terms (a held coordinate contributes nothing).
-    pub points: Vec<Vec<(usize, f64)>>,
+    pub points: Vec<Terms>,
     /// The ERP patches, when the model has any.
     pub patches: Option<Patches>,
     pub inputs: Inputs,
@@ -179,12 +189,15 @@ pub struct System {
     /// Per state component: absolute and relative tolerance weights.
     pub atol: Vec<f64>,
     pub rtol: Vec<f64>,
+    /// The reduced basis when the coordinates of the equations are modal
+    /// ([`System::in_basis`]); `None` in physical coordinates.
+    pub basis: Option<Arc<Basis>>,
 }
 
 /// ERP patches on the coordinates of the equations: `rho c A` and the normal-velocity terms.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Patches {
-    patches: Vec<(f64, Vec<(usize, f64)>)>,
+    patches: Vec<(f64, Terms)>,
 }
 
 impl Patches {
@@ -251,15 +264,15 @@ impl System {
                 z_p: f64::from(m.pinion.teeth),
                 z_g: f64::from(m.gear.teeth),
                 gear_coordinate: (s.kinds[row.gear] == CoordinateKind::Rotational)
-                    .then_some(row.gear),
+                    .then(|| vec![(row.gear, 1.0)]),
                 phase: if speed_driven {
                     PhaseSource::Speed {
                         ratio: pinion_ratio(&s, row) - carrier(m).map_or(0.0, |c| s.ratio[c]),
                     }
                 } else {
                     PhaseSource::Coordinate {
-                        pinion: row.pinion,
-                        carrier: carrier(m),
+                        pinion: vec![(row.pinion, 1.0)],
+                        carrier: carrier(m).map(|c| (c, 1.0)).into_iter().collect(),
                     }
                 },
                 phase_offset: m.phase_offset,
@@ -285,8 +298,7 @@ impl System {
                 }
                 BearingModel {
                     name: b.name.clone(),
-                    a,
-                    b: bb,
+                    d: crate::model::statics::link_terms(a, bb),
                     k: b.stiffness,
                     clearance: b.clearance,
                     exponent: b.exponent,
@@ -294,13 +306,14 @@ impl System {
                 }
             })
             .collect();
+        let unit = |i: usize| vec![(i, 1.0)];
         let torque = if speed_driven {
             None
         } else {
-            s.input.zip(s.output)
+            s.input.zip(s.output).map(|(i, o)| (unit(i), unit(o)))
         };
         let speed_load = if speed_driven && crate::model::params::has_load_torque(spec) {
-            s.output
+            s.output.map(unit)
         } else {
             None
         };
@@ -361,7 +374,8 @@ impl System {
             m_full,
             m_ratio,
             k_s: row_major(&k_s),
-            c_s: row_major(&s.c_s),
+            // The transient is causal: a loss factor acts through its Rayleigh equivalent.
+            c_s: row_major(&(&s.c_s + &s.c_loss)),
             inputs: Inputs {
                 speed: Signal::constant(op.speed_rpm, 0.0),
                 mesh_load: Signal::constant(op.mesh_load, 0.0),
@@ -392,6 +406,86 @@ impl System {
             roots,
             atol: atol_v,
             rtol: rtol_v,
+            basis: None,
+        }
+    }
+
+    /// The same equations in the coordinates of `basis` (`q = Psi eta`): every physical
+    /// quantity through its terms over the basis, the linear structure as `Psi^T K_s Psi` and
+    /// `Psi^T C_s Psi` with unit mass; the meshes and nonlinear bearings keep their laws.
+    pub fn in_basis(mut self, basis: Arc<Basis>) -> System {
+        let b = &*basis;
+        let r = b.len();
+        let proj = |t: &mut Terms| *t = b.project_terms(t);
+        for m in &mut self.meshes {
+            proj(&mut m.g);
+            if let PhaseSource::Coordinate { pinion, carrier } = &mut m.phase {
+                proj(pinion);
+                proj(carrier);
+            }
+            if let Some(g) = &mut m.gear_coordinate {
+                proj(g);
+            }
+        }
+        for bearing in &mut self.bearings {
+            proj(&mut bearing.d);
+        }
+        if let Some((input, output)) = &mut self.torque {
+            proj(input);
+            proj(output);
+        }
+        if let Some(output) = &mut self.speed_load {
+            proj(output);
+        }
+        for shaft in &mut self.shafts {
+            proj(&mut shaft.terms);
+        }
+        for point in &mut self.points {
+            proj(point);
+        }
+        if let Some(p) = &mut self.patches {
+            for (_, t) in &mut p.patches {
+                proj(t);
+            }
+        }
+        self.m_ratio = b.project_force(&self.m_ratio);
+        self.ratio = b.project_state(&self.ratio);
+        self.k_s = b.reduce(&self.k_s);
+        self.c_s = b.reduce(&self.c_s);
+        self.m_diag = vec![1.0; r];
+        self.minv = vec![1.0; r];
+        self.m_full = None;
+        self.minv_full = None;
+        self.names = (1..=r).map(|k| format!("basis_{k}")).collect();
+        let old = self.layout;
+        let theta = old.theta.map(|_| 2 * r);
+        let acc = 2 * r + usize::from(theta.is_some());
+        self.layout = Layout {
+            n: r,
+            theta,
+            acc,
+            len: acc + N_WORK,
+            n_err: acc,
+        };
+        let (atol, rtol) = reduced_tolerances(b, &self.atol, &self.rtol, old, self.layout);
+        self.atol = atol;
+        self.rtol = rtol;
+        self.basis = Some(basis);
+        self
+    }
+
+    /// Physical coordinates (of the model), whatever the coordinates of the equations.
+    pub fn dof(&self) -> usize {
+        self.basis.as_ref().map_or(self.layout.n, |b| b.dof())
+    }
+
+    /// Physical coordinate `i` of the generalized values `x` (`n()` values: positions,
+    /// velocities or accelerations).
+    #[inline]
+    pub fn coordinate(&self, i: usize, x: &[f64]) -> f64 {
+        match &self.basis {
+            Some(b) => b.physical(i, x),
+            None => x[i],
         }
     }
 
@@ -433,18 +527,16 @@ impl System {
     #[inline(always)]
     pub fn phase(&self, j: usize, t: f64, y: &[f64]) -> (f64, f64) {
         let m = &self.meshes[j];
-        match m.phase {
+        match &m.phase {
             PhaseSource::Speed { ratio } => {
                 let th = self.layout.theta.map_or(0.0, |i| y[i]);
                 let z = m.z_p * ratio;
                 (z * th + m.phase_offset, z * self.omega(t))
             }
             PhaseSource::Coordinate { pinion, carrier } => {
-                let n = self.layout.n;
-                let (a, w) = match carrier {
-                    Some(c) => (y[pinion] - y[c], y[n + pinion] - y[n + c]),
-                    None => (y[pinion], y[n + pinion]),
-                };
+                let (q, v) = (y, &y[self.layout.n..]);
+                let a = dot(pinion, q) - dot(carrier, q);
+                let w = dot(pinion, v) - dot(carrier, v);
                 (m.z_p * a + m.phase_offset, m.z_p * w)
             }
         }
@@ -463,9 +555,10 @@ impl System {
     fn shaft_angles(&self, j: usize, t: f64, y: &[f64]) -> [f64; 4] {
         let m = &self.meshes[j];
         let n = self.layout.n;
-        match (m.phase, m.gear_coordinate) {
+        match (&m.phase, &m.gear_coordinate) {
             (PhaseSource::Coordinate { pinion: p, .. }, Some(g)) => {
-                [y[p], y[n + p], y[g], y[n + g]]
+                let v = &y[n..];
+                [dot(p, y), dot(p, v), dot(g, y), dot(g, v)]
             }
             _ => {
                 let (phi, phid) = self.phase(j, t, y);
@@ -578,10 +671,8 @@ impl System {
     /// Relative bearing displacement `d = q_from - q_to` and its rate.
     #[inline]
     fn bearing_d(&self, j: usize, y: &[f64]) -> (f64, f64) {
-        let b = &self.bearings[j];
-        let n = self.layout.n;
-        let at = |i: Option<usize>, off: usize| i.map_or(0.0, |i| y[off + i]);
-        (at(b.a, 0) - at(b.b, 0), at(b.a, n) - at(b.b, n))
+        let d = &self.bearings[j].d;
+        (dot(d, y), dot(d, &y[self.layout.n..]))
     }
 
     /// Bearing force on `from` (towards `to` positive compression), in the current mode, and its
@@ -618,19 +709,19 @@ impl System {
         let f = &mut dy[n..2 * n];
         f.fill(0.0);
         let (mut p_ext, mut p_param, mut p_te, mut p_mesh) = (0.0, 0.0, 0.0, 0.0);
-        if let Some((pin, gear)) = self.torque {
+        if let Some((pin, gear)) = &self.torque {
             let td = self.inputs.drive_torque.value(t);
             let tl = self.inputs.load_torque.value(t);
-            f[pin] += td;
-            f[gear] -= tl;
-            p_ext += td * v[pin] - tl * v[gear];
+            add(f, pin, td);
+            add(f, gear, -tl);
+            p_ext += td * dot(pin, v) - tl * dot(gear, v);
         }
-        if let Some(out) = self.speed_load {
+        if let Some(out) = &self.speed_load {
             // Measured from the rigid rotation the held input imposes: the load torque, and
             // the inertia of that rotation when the speed changes (d'Alembert).
             let tl = self.inputs.load_torque.value(t);
-            f[out] -= tl;
-            p_ext -= tl * v[out];
+            add(f, out, -tl);
+            p_ext -= tl * dot(out, v);
             let alpha = self.inputs.speed.rate(t) * (PI / 30.0);
             if alpha != 0.0 {
                 for (i, mr) in self.m_ratio.iter().enumerate() {
@@ -658,13 +749,7 @@ impl System {
                 continue;
             }
             let (fb, _) = self.bearing_force(j, y);
-            let b = &self.bearings[j];
-            if let Some(a) = b.a {
-                f[a] -= fb;
-            }
-            if let Some(bb) = b.b {
-                f[bb] += fb;
-            }
+            add(f, &self.bearings[j].d, -fb);
         }
         let mut p_struct = 0.0;
         let diagonal = self.minv_full.is_none();
@@ -982,23 +1067,31 @@ impl System {
                 }
             }
         }
-        if let Some((input, output)) = self.torque {
-            rhs[input] += self.inputs.drive_torque.value(t);
-            rhs[output] -= self.inputs.load_torque.value(t);
+        if let Some((input, output)) = &self.torque {
+            add(rhs.as_mut_slice(), input, self.inputs.drive_torque.value(t));
+            add(
+                rhs.as_mut_slice(),
+                output,
+                -self.inputs.load_torque.value(t),
+            );
         }
-        if let Some(output) = self.speed_load {
-            rhs[output] -= self.inputs.load_torque.value(t);
+        if let Some(output) = &self.speed_load {
+            add(
+                rhs.as_mut_slice(),
+                output,
+                -self.inputs.load_torque.value(t),
+            );
         }
         let rigid = self
             .torque
+            .as_ref()
             .map(|_| nalgebra::DVector::from_vec(self.m_ratio.clone()));
         let contacts: Vec<Contact> = self
             .bearings
             .iter()
             .filter(|b| !b.linear)
             .map(|b| Contact {
-                a: b.a,
-                b: b.b,
+                w: b.d.clone(),
                 k: b.k,
                 clearance: b.clearance,
                 exponent: b.exponent,
@@ -1027,7 +1120,8 @@ struct StaticProblem {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Shaft {
     pub name: String,
-    pub index: Option<usize>,
+    /// The coordinate (empty for the held input).
+    pub terms: Terms,
     pub ratio: f64,
 }
 
@@ -1046,7 +1140,7 @@ pub fn shafts(s: &crate::model::Structure, spec: &crate::model::format::ModelFil
         .iter()
         .map(|name| Shaft {
             name: name.clone(),
-            index: None,
+            terms: Vec::new(),
             ratio: 1.0,
         })
         .collect();
@@ -1055,7 +1149,7 @@ pub fn shafts(s: &crate::model::Structure, spec: &crate::model::format::ModelFil
         if *kind == CoordinateKind::Rotational && (torque || s.ratio[i] != 0.0) && wanted(name) {
             out.push(Shaft {
                 name: name.clone(),
-                index: Some(i),
+                terms: vec![(i, 1.0)],
                 ratio: if torque { 0.0 } else { s.ratio[i] },
             });
         }
@@ -1120,6 +1214,14 @@ impl crate::ode::OdeSystem for System {
     }
 }
 
+/// `f += scale * terms`.
+#[inline]
+fn add(f: &mut [f64], terms: &[(usize, f64)], scale: f64) {
+    for &(i, c) in terms {
+        f[i] += c * scale;
+    }
+}
+
 fn remove_link(k: &mut nalgebra::DMatrix<f64>, a: Option<usize>, b: Option<usize>, v: f64) {
     if let Some(i) = a {
         k[(i, i)] -= v;
@@ -1131,6 +1233,40 @@ fn remove_link(k: &mut nalgebra::DMatrix<f64>, a: Option<usize>, b: Option<usize
         k[(i, j)] += v;
         k[(j, i)] += v;
     }
+}
+
+/// Error weights of the coordinates of `basis` from the physical ones: each basis vector's
+/// absolute weight is the smallest that keeps every measured coordinate it moves within that
+/// coordinate's weight; one relative tolerance for all.
+fn reduced_tolerances(
+    b: &Basis,
+    atol: &[f64],
+    rtol: &[f64],
+    old: Layout,
+    new: Layout,
+) -> (Vec<f64>, Vec<f64>) {
+    let (n, r) = (old.n, new.n);
+    let rel = rtol[..2 * n].iter().copied().fold(0.0, f64::max);
+    let mut a = vec![atol.iter().copied().fold(f64::INFINITY, f64::min); new.len];
+    let mut rt = vec![rel; new.len];
+    for j in 0..r {
+        for (row_off, old_off) in [(0, 0), (r, n)] {
+            let w = (0..n)
+                .filter(|&i| b.measured[i])
+                .map(|i| (atol[old_off + i], b.row(i)[j].abs()))
+                .filter(|(_, p)| *p > 0.0)
+                .map(|(a, p)| a / p)
+                .fold(f64::INFINITY, f64::min);
+            if w.is_finite() {
+                a[row_off + j] = w;
+            }
+        }
+    }
+    if let (Some(i_old), Some(i_new)) = (old.theta, new.theta) {
+        a[i_new] = atol[i_old];
+        rt[i_new] = rtol[i_old];
+    }
+    (a, rt)
 }
 
 /// Error weights. Rotations count as line-of-action displacements through their base radius;
