@@ -158,16 +158,15 @@ fn superelement_resources(
             .components()
             .all(|c| matches!(c, std::path::Component::Normal(_)));
         if !inside || f.contains('\\') {
-            return Err(format!("superelement `{se}`: the file `{f}` must be a relative path below the model file's directory (no `..`, not absolute) to be shipped in the FMU's resources"));
+            return Err(format!("`{se}`: the file `{f}` must be a relative path below the model file's directory (no `..`, not absolute) to be shipped in the FMU's resources"));
         }
         if f == MODEL_FILE || gearbox_nvh_fmu::instance::EXCITATION_FILES.contains(&f.as_str()) {
             return Err(format!(
-                "superelement `{se}`: the file name `{f}` is reserved in resources/"
+                "`{se}`: the file name `{f}` is reserved in resources/"
             ));
         }
         let path = dir.map_or_else(|| PathBuf::from(&f), |d| d.join(&f));
-        let data = std::fs::read(&path)
-            .map_err(|e| format!("superelement `{se}`: {}: {e}", path.display()))?;
+        let data = std::fs::read(&path).map_err(|e| format!("`{se}`: {}: {e}", path.display()))?;
         out.push((f, data));
     }
     Ok(out)

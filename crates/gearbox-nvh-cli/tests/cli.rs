@@ -242,6 +242,65 @@ fn simulate_in_modal_coordinates_reports_its_basis() {
     );
 }
 
+/// A model with acoustic transfer vectors: `sweep --out` writes their receiver's level, a sweep
+/// the table does not cover is refused naming the file, and `package` ships the file.
+#[test]
+fn a_sweep_reports_transfer_vector_receivers_and_package_ships_their_file() {
+    let dir = scratch("atv");
+    let mut v: Value = serde_json::from_str(gearbox_nvh::model::BENCHMARK_JSON).unwrap();
+    v["acoustics"]["patches"] = serde_json::json!([{"name": "ac_panel_patch", "area": 0.08,
+        "normal": [{"coordinate": "hsg_panel", "factor": 1.0}]}]);
+    v["acoustics"]["transfer_vectors"] = serde_json::json!([{"name": "ac_bem", "file": "atv.csv"}]);
+    let model = dir.join("model.json");
+    std::fs::write(&model, v.to_string()).unwrap();
+    let mut atv = String::from("frequency_hz,patch,re,im\n");
+    for k in 0..=100 {
+        let f = 100.0 + 30.0 * k as f64;
+        atv += &format!("{f},ac_panel_patch,0,{}\n", 0.02 * f);
+    }
+    std::fs::write(dir.join("atv.csv"), atv).unwrap();
+    let csv = dir.join("sweep.csv");
+    tool()
+        .arg("sweep")
+        .arg(&model)
+        .args(["--from", "1000", "--to", "6000", "--points", "11", "--out"])
+        .arg(&csv)
+        .run_ok();
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let header = text.lines().next().unwrap();
+    assert!(header.ends_with(",erp_db,ac_bem_spl_db"), "{header}");
+    let row: Vec<f64> = text
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .map(|x| x.parse().unwrap())
+        .collect();
+    assert!(row[7].is_finite() && row[7] > 0.0, "{row:?}");
+    let run = tool()
+        .arg("sweep")
+        .arg(&model)
+        .args(["--from", "1000", "--to", "9000"])
+        .run();
+    assert_eq!(run.status.code(), Some(1));
+    let err = cli::stderr(&run);
+    assert!(
+        err.contains("atv.csv") && err.contains("100 to 3100 Hz") && err.contains("3450.0"),
+        "{err}"
+    );
+    let fmu = dir.join("atv.fmu");
+    tool()
+        .arg("package")
+        .arg(&model)
+        .args(["--no-licenses", "-o"])
+        .arg(&fmu)
+        .arg("--library")
+        .arg(test_support::fmi::library_path())
+        .run_ok();
+    let zip = zip::ZipArchive::new(std::fs::File::open(&fmu).unwrap()).unwrap();
+    assert!(zip.file_names().any(|n| n == "resources/atv.csv"));
+}
+
 #[test]
 fn montecarlo_with_variations_on_the_command_line() {
     let dir = scratch("mc");

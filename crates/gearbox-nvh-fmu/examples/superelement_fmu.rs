@@ -13,6 +13,7 @@
 //! physical run (the mesh force over the common span); the growth exponents of both.
 //!
 //! `cargo run --release -p gearbox-nvh-fmu --example superelement_fmu [MAX_N [MIN_N]]`
+//! (`SE_FMU_MODAL_ONLY=1`: without the physical peer, for profiling)
 #![allow(unsafe_code)]
 
 use gearbox_nvh::model::Model;
@@ -139,7 +140,9 @@ fn main() {
         let (s_modal, f_modal) = timed(&mut modal, steps);
         let truncation = modal.values[modal.truncation];
         // The peer: every step when cheap, a shorter span scaled when not.
+        let modal_only = std::env::var("SE_FMU_MODAL_ONLY").is_ok();
         let phys_steps = match all {
+            _ if modal_only => 0,
             0..=200 => steps,
             201..=300 => 100,
             301..=600 => 10,

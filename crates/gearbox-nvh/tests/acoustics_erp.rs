@@ -117,6 +117,14 @@ fn the_transients_running_erp_averages_to_the_frequency_domain_erp() {
     println!("running ERP mean {mean:e} W, frequency domain {erp:e} W");
     // Measured 1.4e-10.
     assert!((mean / erp - 1.0).abs() < 1e-8);
+    // The running levels: the mean over whole mesh periods, and the fast weighting, whose
+    // time constant (0.125 s) is short of the 0.27 s simulated: 1 - e^(-0.27/0.125) of it.
+    let steady = sim.outputs()[output_index(&model, "ac_erp_steady")];
+    let fast = sim.outputs()[output_index(&model, "ac_erp_fast")];
+    let level = 10.0 * (erp / 1e-12).log10();
+    println!("ERP level {level:.4} dB: steady {steady:.4} dB, fast {fast:.4} dB");
+    assert!((steady - level).abs() < 1e-3, "{steady} vs {level}");
+    assert!(fast < level && fast > level - 1.0);
 }
 
 #[test]

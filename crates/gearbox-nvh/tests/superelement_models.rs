@@ -126,6 +126,86 @@ fn reduced_model(chain: &Chain, modes: usize, tag: &str) -> (Model, Vec<f64>) {
     (model, freqs)
 }
 
+/// An output transformation matrix written as a rectangular DMIG matrix (IFO 9) beside the
+/// mass and stiffness (IFO 6) in one punch file gives the same output point as the Matrix
+/// Market form of the same rows.
+#[test]
+fn an_output_transformation_matrix_in_dmig_form_gives_the_same_point() {
+    let chain = Chain::new(6);
+    let (mm_model, _) = reduced_model(&chain, 6, "otm_mm");
+    let (m, k) = chain.matrices();
+    let n = m.nrows();
+    let r = craig_bampton(&k, &m, &[0, n - 1], 6);
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("se_chain_otm_dmig");
+    write_housing(&dir, &r.m, &r.k);
+    // The DOF map of write_housing: seat (3, x), panel (4, x), scalar points 101, 102, ...
+    let id = |i: usize| match i {
+        0 => (3, 1),
+        1 => (4, 1),
+        i => (99 + i, 0),
+    };
+    let mut pch = String::new();
+    for (name, a) in [("MAAX", &r.m), ("KAAX", &r.k)] {
+        pch += &format!("DMIG,{name},0,6,2,0,,,{}\n", a.ncols());
+        for j in 0..a.ncols() {
+            for i in j..a.nrows() {
+                let ((gj, cj), (gi, ci)) = (id(j), id(i));
+                pch += &format!("DMIG,{name},{gj},{cj},,{gi},{ci},{:.17e}\n", a[(i, j)]);
+            }
+        }
+    }
+    pch += &format!("DMIG,OTMD,0,9,2,0,,,{}\n", r.t.ncols());
+    for j in 0..r.t.ncols() {
+        let (gj, cj) = id(j);
+        pch += &format!("DMIG,OTMD,{gj},{cj},,53,1,{:.17e}\n", r.t[(3, j)]);
+    }
+    std::fs::write(dir.join("h.pch"), pch).unwrap();
+    std::fs::write(dir.join("out_dofs.csv"), "node,component\n53,1\n").unwrap();
+    let mut v = benchmark_with_housing();
+    let se = &mut v["superelements"][0];
+    se["matrix_market"] = json!(null);
+    se["dmig"] = json!({"file": "h.pch", "mass": "MAAX", "stiffness": "KAAX"});
+    se["outputs"] = json!({"dof_map": "out_dofs.csv", "dmig": "OTMD",
+        "names": [{"node": 53, "component": 1, "name": "hsg_mid"}]});
+    let model = Model::from_json_in(&v.to_string(), "dmig otm", Some(&dir))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let (a, b) = (&mm_model.spec().points[0], &model.spec().points[0]);
+    assert_eq!(a.name, b.name);
+    assert_eq!(a.terms.len(), b.terms.len());
+    for (x, y) in a.terms.iter().zip(&b.terms) {
+        assert_eq!(x.coordinate, y.coordinate);
+        assert!(
+            (x.factor - y.factor).abs() <= 1e-15 * x.factor.abs().max(1.0),
+            "{x:?} {y:?}"
+        );
+    }
+    // Refused: a row the output DOF map does not list, a square matrix, neither or both forms.
+    let refused = |pch_extra: &str, outputs: serde_json::Value| {
+        let text = std::fs::read_to_string(dir.join("h.pch")).unwrap() + pch_extra;
+        std::fs::write(dir.join("bad.pch"), text).unwrap();
+        let mut w = v.clone();
+        w["superelements"][0]["dmig"]["file"] = json!("bad.pch");
+        w["superelements"][0]["outputs"] = outputs;
+        Model::from_json_in(&w.to_string(), "bad otm", Some(&dir))
+            .unwrap_err()
+            .to_string()
+    };
+    let e = refused(
+        "DMIG,OTMD,3,1,,54,1,1.0\n",
+        json!({"dof_map": "out_dofs.csv", "dmig": "OTMD"}),
+    );
+    assert_says(&e, &["outputs.dmig", "output row grid 54 component 1"]);
+    let e = refused("", json!({"dof_map": "out_dofs.csv", "dmig": "KAAX"}));
+    assert_says(&e, &["outputs.dmig", "IFO 6", "rectangular"]);
+    let e = refused("", json!({"dof_map": "out_dofs.csv"}));
+    assert_says(&e, &["outputs.matrix", "either `matrix`"]);
+    let e = refused(
+        "",
+        json!({"dof_map": "out_dofs.csv", "dmig": "OTMD", "matrix": "otm.mtx"}),
+    );
+    assert_says(&e, &["outputs.matrix", "either `matrix`"]);
+}
+
 fn frequencies(model: &Model) -> Vec<f64> {
     Modes::compute(&model.structure()).frequencies_hz()
 }
@@ -615,6 +695,76 @@ fn a_loss_factor_is_hysteretic_in_the_frequency_domain_and_rayleigh_in_the_trans
         &[
             "modal_damping.transient_band_hz",
             "applies to a `loss_factor` only",
+        ],
+    );
+}
+
+/// Two 2 kg masses joined by `k2`, with `link` (an element of the list `kind`) from their
+/// mean (a spider point) to ground and a radiator on that point.
+fn spider_pair(kind: &str, link: serde_json::Value) -> Model {
+    let k2 = 5.0e6;
+    let mut text = json!({
+        "name": "Spider",
+        "coordinates": [
+            {"name": "hsg_a", "kind": "translational", "mass": 2.0},
+            {"name": "hsg_b", "kind": "translational", "mass": 2.0}
+        ],
+        "points": [{"name": "hsg_mid", "kind": "translational",
+                    "terms": [{"coordinate": "hsg_a", "factor": 0.5}, {"coordinate": "hsg_b", "factor": 0.5}]}],
+        "springs": [
+            {"name": "hsg_link", "from": "hsg_a", "to": "hsg_b", "stiffness": k2}
+        ],
+        "acoustics": {"density": 1.21, "sound_speed": 343.0,
+            "radiators": [{"name": "ac_mid", "coordinate": "hsg_mid", "area": 0.05}],
+            "receivers": [{"name": "ac_mic", "distance": 1.0}]}
+    });
+    text[kind] = json!([link]);
+    Model::from_json(&text.to_string(), "spider").unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+fn bearings_and_radiators_attach_to_spider_points() {
+    let (m, k, k2) = (2.0, 3.0e6, 5.0e6);
+    // A linear bearing on the spider point is the spring there: k / (2 m) and 2 k2 / m.
+    let bearing = json!({"name": "brg_mid", "from": "hsg_mid", "to": "ground", "stiffness": k});
+    let model = spider_pair("bearings", bearing);
+    let f = Modes::compute(&model.structure()).frequencies_hz();
+    let hz = |w2: f64| w2.sqrt() / (2.0 * PI);
+    assert!((f[0] / hz(k / (2.0 * m)) - 1.0).abs() < 1e-12, "{f:?}");
+    assert!((f[1] / hz(2.0 * k2 / m) - 1.0).abs() < 1e-12, "{f:?}");
+    // The radiator on the point radiates the mean acceleration: p = rho S a_mid / (2 pi r).
+    let s = model.structure();
+    let w = 2.0 * PI * 700.0;
+    let q = nalgebra::DVector::from_vec(vec![
+        num_complex::Complex64::new(1e-6, 0.0),
+        num_complex::Complex64::new(3e-6, 2e-6),
+    ]);
+    let p =
+        gearbox_nvh::analysis::acoustics::receiver_pressure(model.spec(), &s, &q, w, 0).unwrap();
+    let mid = (q[0] + q[1]) * 0.5;
+    let exact = -w * w * mid * (1.21 * 0.05 / (2.0 * PI));
+    assert!((p - exact).norm() < 1e-12 * exact.norm(), "{p} vs {exact}");
+    // A Hertzian bearing on the point (F = k d^1.5): its force in the transient at a state
+    // whose mean displacement is d.
+    let hertz = json!({"name": "brg_mid", "from": "hsg_mid", "to": "ground", "stiffness": 4e10, "exponent": 1.5});
+    let model = spider_pair("bearings", hertz);
+    let mut sim = Simulator::new(&model, &SolverOptions::default()).unwrap();
+    sim.set_initial_state(&[1e-5, 3e-5], &[0.0, 0.0]).unwrap();
+    let force = sim.outputs()[output_index(&model, "brg_mid_force")];
+    let exact = 4e10 * 2e-5f64.powf(1.5);
+    assert!((force - exact).abs() < 1e-12 * exact, "{force} vs {exact}");
+    // Rotational points are refused for bearings and radiators.
+    let mut bad = serde_json::to_value(model.spec()).unwrap();
+    bad["points"][0]["kind"] = json!("rotational");
+    let e = Model::from_json(&bad.to_string(), "bad")
+        .unwrap_err()
+        .to_string();
+    assert_says(&e, &["bearings[0].from", "rotational output point"]);
+    assert_says(
+        &e,
+        &[
+            "acoustics.radiators[0].coordinate",
+            "rotational output point",
         ],
     );
 }

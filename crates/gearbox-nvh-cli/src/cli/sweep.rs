@@ -4,6 +4,7 @@ use super::manifest::{write_manifest, RunRecord};
 use super::plot::{line_plot, LinePlot};
 use super::{load_model, write_file};
 use clap::Args;
+use gearbox_nvh::analysis::acoustics::spl_of_peak;
 use gearbox_nvh::analysis::mesh_frequency;
 use gearbox_nvh::analysis::sweep::{sweep_with, OrderEvaluator};
 use serde_json::json;
@@ -87,6 +88,11 @@ pub fn run(a: &SweepArgs) -> Result<(), String> {
         .first()
         .map_or(1, |m| m.pinion.teeth);
     let top = mesh_frequency(f64::from(a.order), teeth, a.to);
+    if let Some(ac) = &loaded.model.spec().acoustics {
+        // Transfer vectors are interpolated, never extrapolated: the sweep must lie inside.
+        let bottom = mesh_frequency(f64::from(a.order), teeth, a.from);
+        gearbox_nvh::analysis::atv::check_range(ac, bottom.min(top), bottom.max(top))?;
+    }
     let cutoff = a.cutoff.unwrap_or(3.0 * top);
     let ev = match a.method {
         Method::Direct => OrderEvaluator::new(&loaded.model, a.order),
@@ -135,6 +141,15 @@ pub fn run(a: &SweepArgs) -> Result<(), String> {
         if erp {
             csv.push_str(",erp_db");
         }
+        let atv: Vec<&str> = spec
+            .acoustics
+            .iter()
+            .flat_map(|a| &a.transfer_vectors)
+            .map(|t| t.name.as_str())
+            .collect();
+        for name in &atv {
+            let _ = write!(csv, ",{name}_spl_db");
+        }
         for pt in &spec.points {
             let unit = match pt.kind {
                 gearbox_nvh::model::format::CoordinateKind::Rotational => "rad",
@@ -153,8 +168,12 @@ pub fn run(a: &SweepArgs) -> Result<(), String> {
             if erp {
                 let _ = write!(csv, ",{}", p.erp_db);
             }
-            if !spec.points.is_empty() {
+            if !spec.points.is_empty() || !atv.is_empty() {
                 let (_, q) = evaluator.response(p.rpm);
+                let omega = 2.0 * std::f64::consts::PI * p.frequency_hz;
+                for z in evaluator.transfer_pressures(&q, omega)? {
+                    let _ = write!(csv, ",{}", spl_of_peak(z.norm()));
+                }
                 for z in evaluator.point_amplitudes(&q) {
                     let _ = write!(csv, ",{}", z.norm());
                 }

@@ -22,9 +22,13 @@ pub fn receiver_pressure(
     let r = a.receivers.get(receiver)?.distance;
     let mut p = Complex64::new(0.0, 0.0);
     for rad in &a.radiators {
-        let i = s.index_of(&rad.coordinate)?;
-        let accel = -omega * omega * q[i];
-        p += accel * (a.density * rad.area / (2.0 * PI * r));
+        // A coordinate, or an output point's combination of them.
+        let terms = s.link_terms(spec, &rad.coordinate, crate::model::format::GROUND);
+        if terms.is_empty() {
+            return None;
+        }
+        let u: Complex64 = terms.iter().map(|&(i, f)| q[i] * f).sum();
+        p += -omega * omega * u * (a.density * rad.area / (2.0 * PI * r));
     }
     Some(p)
 }

@@ -2,6 +2,7 @@
 //! and by modal superposition), the acoustic surrogate, order sweeps and variability.
 
 pub mod acoustics;
+pub mod atv;
 pub mod harmonic;
 pub mod modes;
 pub mod sidebands;

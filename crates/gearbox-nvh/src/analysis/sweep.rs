@@ -166,6 +166,16 @@ impl<'a> OrderEvaluator<'a> {
         (point, q)
     }
 
+    /// Complex peak pressure at each receiver of `acoustics.transfer_vectors` for the
+    /// coordinate amplitudes `q` at `omega` (of [`Self::response`]); an error outside a table.
+    pub fn transfer_pressures(
+        &self,
+        q: &DVector<Complex64>,
+        omega: f64,
+    ) -> Result<Vec<Complex64>, String> {
+        super::atv::receiver_pressures(self.model.spec(), &self.structure, q, omega)
+    }
+
     /// Complex displacement amplitude of each output point of the model for the coordinate
     /// amplitudes `q` (of [`Self::response`]).
     pub fn point_amplitudes(&self, q: &DVector<Complex64>) -> Vec<Complex64> {

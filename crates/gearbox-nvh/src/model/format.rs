@@ -362,7 +362,12 @@ pub struct OutputPoint {
 pub struct SuperelementOutputs {
     pub dof_map: String,
     /// Matrix Market, rows x DOFs.
-    pub matrix: String,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub matrix: Option<String>,
+    /// Or the name of a rectangular DMIG matrix (IFO 9 or 2) in the superelement's DMIG file:
+    /// columns at the superelement's DOFs, rows at the output DOFs.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dmig: Option<String>,
     /// Output point names; the others are `<superelement>_out<node>_<x|y|z|rx|ry|rz>`.
     #[serde(default)]
     pub names: Vec<InterfaceDof>,
@@ -524,6 +529,28 @@ pub struct Acoustics {
     /// Radiating surface patches for the equivalent radiated power (ERP).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub patches: Vec<Patch>,
+    /// Receivers whose pressure comes from acoustic transfer vectors of an external BEM/FEM
+    /// solver over the patches.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub transfer_vectors: Vec<TransferVectors>,
+}
+
+/// Acoustic transfer vectors to one receiver: the complex pressure per unit normal velocity of
+/// each patch (Pa per m/s) at given frequencies, from a CSV (`frequency_hz,patch,re,im`, one
+/// row per frequency and patch) or a Matrix Market complex array (frequencies x patches in the
+/// order of `patches`, with `frequencies_hz`). Read when the model is loaded.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TransferVectors {
+    /// `ac_<something>`: the receiver's name.
+    pub name: String,
+    pub file: String,
+    /// The rows' frequencies of a Matrix Market file, Hz.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub frequencies_hz: Option<Vec<f64>>,
+    /// The table read from `file`.
+    #[serde(skip)]
+    pub table: Option<crate::analysis::atv::Table>,
 }
 
 /// A patch of radiating surface: its area and its normal velocity `v_n = sum factor_i v_i`

@@ -71,6 +71,7 @@ impl Model {
         dir: Option<&Path>,
     ) -> Result<Model, ModelError> {
         let mut errors = crate::superelement::attach::resolve(&mut spec, dir);
+        errors.extend(crate::analysis::atv::resolve(&mut spec, dir));
         if !errors.is_empty() {
             return Err(ModelError::Invalid {
                 source: source.to_string(),

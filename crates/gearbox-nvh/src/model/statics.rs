@@ -19,22 +19,6 @@ pub struct Contact {
 }
 
 impl Contact {
-    /// The support between coordinates `a` and `b` (`None`: the ground).
-    pub fn between(
-        a: Option<usize>,
-        b: Option<usize>,
-        k: f64,
-        clearance: f64,
-        exponent: f64,
-    ) -> Contact {
-        Contact {
-            w: link_terms(a, b),
-            k,
-            clearance,
-            exponent,
-        }
-    }
-
     pub fn deflection(&self, q: &[f64]) -> f64 {
         self.w.iter().map(|&(i, f)| f * q[i]).sum()
     }
@@ -59,14 +43,6 @@ impl Contact {
             }
         }
     }
-}
-
-/// The terms of `q_a - q_b` (`None`: the ground).
-pub fn link_terms(a: Option<usize>, b: Option<usize>) -> Vec<(usize, f64)> {
-    a.map(|i| (i, 1.0))
-        .into_iter()
-        .chain(b.map(|j| (j, -1.0)))
-        .collect()
 }
 
 /// Solve `k_lin q + f_c(q) = rhs` (with `r^T M q = 0` and the rigid acceleration as unknown

@@ -81,8 +81,8 @@ impl Structure {
             add_spider_or_link(&mut c_extra, model, &index, &d.from, &d.to, d.damping);
         }
         for b in &model.bearings {
-            add_link(&mut k_s, index(&b.from), index(&b.to), b.stiffness);
-            add_link(&mut c_extra, index(&b.from), index(&b.to), b.damping);
+            add_spider_or_link(&mut k_s, model, &index, &b.from, &b.to, b.stiffness);
+            add_spider_or_link(&mut c_extra, model, &index, &b.from, &b.to, b.damping);
         }
         for e in &model.matrices {
             let idx: Vec<Option<usize>> = e.coordinates.iter().map(|c| index(c)).collect();
@@ -208,14 +208,11 @@ impl Structure {
             .bearings
             .iter()
             .filter(|b| !b.is_linear())
-            .map(|b| {
-                super::statics::Contact::between(
-                    self.index_of(&b.from),
-                    self.index_of(&b.to),
-                    b.stiffness,
-                    b.clearance,
-                    b.exponent,
-                )
+            .map(|b| super::statics::Contact {
+                w: self.link_terms(model, &b.from, &b.to),
+                k: b.stiffness,
+                clearance: b.clearance,
+                exponent: b.exponent,
             })
             .collect()
     }
@@ -268,6 +265,11 @@ impl Structure {
         self.names.len()
     }
 
+    /// [`link_terms`] over this structure's coordinates.
+    pub fn link_terms(&self, model: &ModelFile, from: &str, to: &str) -> Vec<(usize, f64)> {
+        link_terms(model, &|n: &str| self.index_of(n), from, to)
+    }
+
     /// Stiffness with every mesh at its mean stiffness (the linear whine model).
     pub fn k_total(&self) -> DMatrix<f64> {
         let mut k = self.k_s.clone();
@@ -291,8 +293,8 @@ impl Structure {
     }
 }
 
-/// A spring or damper between coordinates ([`add_link`]), or with an output point at an end:
-/// `value g g^T`, `g` the point's terms (+ at `from`, - at `to`; ground contributes nothing).
+/// A spring, damper or bearing between coordinates ([`add_link`]), or with an output point at
+/// an end: `value g g^T`, `g` the terms of [`link_terms`].
 fn add_spider_or_link(
     k: &mut DMatrix<f64>,
     model: &ModelFile,
@@ -305,6 +307,21 @@ fn add_spider_or_link(
     if !is_point(from) && !is_point(to) {
         return add_link(k, index(from), index(to), value);
     }
+    for (i, gi) in link_terms(model, index, from, to) {
+        for (j, gj) in link_terms(model, index, from, to) {
+            k[(i, j)] += value * gi * gj;
+        }
+    }
+}
+
+/// The terms of the relative displacement `from - to` over the coordinates: a coordinate, an
+/// output point's terms (a spider: the weighted mean of several DOFs), or ground (nothing).
+pub fn link_terms(
+    model: &ModelFile,
+    index: &dyn Fn(&str) -> Option<usize>,
+    from: &str,
+    to: &str,
+) -> Vec<(usize, f64)> {
     let ends = [
         Projection {
             coordinate: from.to_string(),
@@ -315,13 +332,16 @@ fn add_spider_or_link(
             factor: -1.0,
         },
     ];
-    let mut g = DVector::<f64>::zeros(k.nrows());
+    let mut out: Vec<(usize, f64)> = Vec::new();
     for (c, f) in model.expand_terms(&ends) {
         if let Some(i) = index(&c) {
-            g[i] += f;
+            match out.iter_mut().find(|(j, _)| *j == i) {
+                Some((_, g)) => *g += f,
+                None => out.push((i, f)),
+            }
         }
     }
-    *k += &g * g.transpose() * value;
+    out
 }
 
 fn add_link(k: &mut DMatrix<f64>, a: Option<usize>, b: Option<usize>, value: f64) {

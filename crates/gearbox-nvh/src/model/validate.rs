@@ -125,7 +125,7 @@ pub fn check(model: &ModelFile) -> Vec<FieldError> {
         check_mesh(&mut c, &format!("meshes[{i}]"), m, &coords);
     }
     for (i, b) in model.bearings.iter().enumerate() {
-        check_bearing(&mut c, &format!("bearings[{i}]"), b, &coords);
+        check_bearing(&mut c, &format!("bearings[{i}]"), b, &coords, &model.points);
     }
     for (i, pt) in model.points.iter().enumerate() {
         check_point(&mut c, &format!("points[{i}]"), pt, &coords);
@@ -290,6 +290,9 @@ fn check_unique_names(c: &mut Checker, model: &ModelFile) {
         for (i, x) in a.receivers.iter().enumerate() {
             add(c, &x.name, format!("acoustics.receivers[{i}].name"));
         }
+        for (i, x) in a.transfer_vectors.iter().enumerate() {
+            add(c, &x.name, format!("acoustics.transfer_vectors[{i}].name"));
+        }
         for (i, x) in a.patches.iter().enumerate() {
             add(c, &x.name, format!("acoustics.patches[{i}].name"));
         }
@@ -317,7 +320,7 @@ fn check_coordinate_ref(
     }
 }
 
-/// A spring's or damper's ends: coordinates (see [`check_link`]), or translational output
+/// A spring's, damper's or bearing's ends: coordinates (see [`check_link`]), or translational output
 /// points (a spider: the weighted average of several DOFs, RBE3-like) to a translational
 /// coordinate, another such point or ground.
 fn check_link_or_point(
@@ -337,7 +340,7 @@ fn check_link_or_point(
         match point(name) {
             Some(x) if x.kind != CoordinateKind::Translational => c.fail(
                 q,
-                format!("`{name}` is a rotational output point: springs and dampers attach to translational ones"),
+                format!("`{name}` is a rotational output point: springs, dampers and bearings attach to translational ones"),
             ),
             Some(_) => {}
             None => {
@@ -700,12 +703,18 @@ fn check_harmonics(c: &mut Checker, p: &str, hs: &[Harmonic]) {
     }
 }
 
-fn check_bearing(c: &mut Checker, p: &str, b: &Bearing, coords: &HashMap<String, CoordinateKind>) {
+fn check_bearing(
+    c: &mut Checker,
+    p: &str,
+    b: &Bearing,
+    coords: &HashMap<String, CoordinateKind>,
+    points: &[OutputPoint],
+) {
     c.element_name(&format!("{p}.name"), &b.name, &["brg"]);
     if let Some(out) = &b.force_output {
         c.element_name(&format!("{p}.force_output"), out, &["brg"]);
     }
-    check_link(c, p, &b.from, &b.to, coords);
+    check_link_or_point(c, p, &b.from, &b.to, coords, points);
     c.non_negative(&format!("{p}.stiffness"), b.stiffness);
     c.physical(
         &format!("{p}.stiffness"),
@@ -741,12 +750,21 @@ fn check_acoustics(
     for (i, r) in a.radiators.iter().enumerate() {
         let p = format!("acoustics.radiators[{i}]");
         c.element_name(&format!("{p}.name"), &r.name, &["ac"]);
-        check_coordinate_ref(c, &format!("{p}.coordinate"), &r.coordinate, coords, false);
-        if coords.get(&r.coordinate) == Some(&CoordinateKind::Rotational) {
-            c.fail(
+        match points.iter().find(|x| x.name == r.coordinate) {
+            Some(x) if x.kind != CoordinateKind::Translational => c.fail(
                 format!("{p}.coordinate"),
-                "a radiator needs a translational coordinate",
-            );
+                format!("`{}` is a rotational output point: a radiator needs a translational coordinate or point", x.name),
+            ),
+            Some(_) => {}
+            None => {
+                check_coordinate_ref(c, &format!("{p}.coordinate"), &r.coordinate, coords, false);
+                if coords.get(&r.coordinate) == Some(&CoordinateKind::Rotational) {
+                    c.fail(
+                        format!("{p}.coordinate"),
+                        "a radiator needs a translational coordinate",
+                    );
+                }
+            }
         }
         c.positive(&format!("{p}.area"), r.area);
     }
@@ -754,6 +772,13 @@ fn check_acoustics(
         let p = format!("acoustics.receivers[{i}]");
         c.element_name(&format!("{p}.name"), &r.name, &["ac"]);
         c.positive(&format!("{p}.distance"), r.distance);
+    }
+    for (i, tv) in a.transfer_vectors.iter().enumerate() {
+        c.element_name(
+            &format!("acoustics.transfer_vectors[{i}].name"),
+            &tv.name,
+            &["ac"],
+        );
     }
     for (i, patch) in a.patches.iter().enumerate() {
         let p = format!("acoustics.patches[{i}]");

@@ -45,17 +45,25 @@ pub fn files(se: &Superelement) -> Vec<&str> {
         out.push(d.file.as_str());
     }
     if let Some(o) = &se.outputs {
-        out.extend([o.dof_map.as_str(), o.matrix.as_str()]);
+        out.push(o.dof_map.as_str());
+        out.extend(o.matrix.as_deref());
     }
     out
 }
 
-/// `(superelement name, file)` for every file the superelements of a model text read (paths as
-/// written, relative to the model file); empty for text that is not a generic model file.
+/// `(element name, file)` for every file the superelements and the acoustic transfer vectors
+/// of a model text read (paths as written, relative to the model file); empty for text that is
+/// not a generic model file.
 pub fn referenced_files(model_text: &str) -> Vec<(String, String)> {
     let Ok(spec) = serde_json::from_str::<ModelFile>(model_text) else {
         return Vec::new();
     };
+    // Acoustic transfer vectors are read beside the model as well.
+    let atv = spec
+        .acoustics
+        .iter()
+        .flat_map(|a| &a.transfer_vectors)
+        .map(|t| (t.name.clone(), t.file.clone()));
     spec.superelements
         .iter()
         .flat_map(|se| {
@@ -63,6 +71,7 @@ pub fn referenced_files(model_text: &str) -> Vec<(String, String)> {
                 .into_iter()
                 .map(|f| (se.name.clone(), f.to_string()))
         })
+        .chain(atv)
         .collect()
 }
 
@@ -445,21 +454,53 @@ fn output_points(
             ),
         ));
     }
-    let text = read(dir, &o.matrix).map_err(|e| at("matrix", e.to_string()))?;
-    let t = mtx::read_rectangular(&text, &o.matrix).map_err(|e| at("matrix", e.to_string()))?;
-    if t.nrows() != rows.len() || t.ncols() != dofs.len() {
-        return Err(at("matrix", format!(
-            "{} is {}x{}; it must be {}x{} (one row per output DOF of {}, one column per DOF of {})",
-            o.matrix, t.nrows(), t.ncols(), rows.len(), dofs.len(), o.dof_map, se.dof_map
-        )));
-    }
+    let (t, file) = match (&o.matrix, &o.dmig, &se.dmig) {
+        (Some(m), None, _) => {
+            let text = read(dir, m).map_err(|e| at("matrix", e.to_string()))?;
+            let t = mtx::read_rectangular(&text, m).map_err(|e| at("matrix", e.to_string()))?;
+            if t.nrows() != rows.len() || t.ncols() != dofs.len() {
+                return Err(at("matrix", format!(
+                    "{m} is {}x{}; it must be {}x{} (one row per output DOF of {}, one column per DOF of {})",
+                    t.nrows(), t.ncols(), rows.len(), dofs.len(), o.dof_map, se.dof_map
+                )));
+            }
+            (t, m.as_str())
+        }
+        (None, Some(name), Some(d)) => {
+            let e = |e: ReadError| at("dmig", e.to_string());
+            let text = read(dir, &d.file).map_err(e)?;
+            let all = dmig::read(&text, &d.file).map_err(e)?;
+            let Some(m) = all.iter().find(|m| m.name.eq_ignore_ascii_case(name)) else {
+                return Err(at(
+                    "dmig",
+                    format!("{} has no DMIG matrix `{name}`", d.file),
+                ));
+            };
+            (
+                m.to_rectangular(&rows, dofs, &d.file).map_err(e)?,
+                d.file.as_str(),
+            )
+        }
+        (None, Some(_), None) => {
+            return Err(at(
+                "dmig",
+                "names a DMIG matrix, but the superelement has no `dmig` file".into(),
+            ))
+        }
+        _ => {
+            return Err(at(
+                "matrix",
+                "give either `matrix` (Matrix Market) or `dmig` (a matrix of the DMIG file)".into(),
+            ))
+        }
+    };
     if let Some(k) = t.iter().position(|v| !v.is_finite()) {
         let (i, j) = (k % t.nrows(), k / t.nrows());
         return Err(at(
             "matrix",
             format!(
-                "{}: the entry at ({}, {}) is not finite",
-                o.matrix, rows[i], dofs[j]
+                "{file}: the entry at ({}, {}) is not finite",
+                rows[i], dofs[j]
             ),
         ));
     }

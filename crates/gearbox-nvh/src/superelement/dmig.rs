@@ -210,10 +210,10 @@ fn header(
             )))
         }
     }
-    match form {
-        1 | 6 => {}
-        2 | 9 => return Err(err(format!("matrix `{name}` is rectangular (IFO {form}); mass, stiffness and damping are square (IFO 1) or symmetric (IFO 6)"))),
-        _ => return Err(err(format!("matrix `{name}`: IFO {form} is not a matrix form (1, 2, 6, 9)"))),
+    if ![1, 2, 6, 9].contains(&form) {
+        return Err(err(format!(
+            "matrix `{name}`: IFO {form} is not a matrix form (1, 2, 6, 9)"
+        )));
     }
     if out.iter().any(|m| m.name == name) {
         return Err(err(format!("matrix `{name}` is declared twice")));
@@ -273,6 +273,12 @@ impl Dmig {
     /// repeated entries, and both triangles of a symmetric matrix with different values are
     /// refused with their lines.
     pub fn to_dense(&self, dofs: &[Dof], source: &str) -> Result<DMatrix<f64>, ReadError> {
+        if self.form == 2 || self.form == 9 {
+            return Err(ReadError::new(source, Some(self.line), format!(
+                "matrix `{}` is rectangular (IFO {}); mass, stiffness and damping are square (IFO 1) or symmetric (IFO 6)",
+                self.name, self.form
+            )));
+        }
         let n = dofs.len();
         if n > MAX_DOFS {
             return Err(ReadError::new(
@@ -314,6 +320,53 @@ impl Dmig {
                 set.insert((j, i), (e.value, e.line));
                 m[(j, i)] = e.value;
             }
+        }
+        Ok(m)
+    }
+
+    /// A rectangular matrix (IFO 9 or 2, e.g. an output transformation matrix) with its rows at
+    /// `rows` and its columns at `columns`: entries elsewhere and repeated ones are refused with
+    /// their lines.
+    pub fn to_rectangular(
+        &self,
+        rows: &[Dof],
+        columns: &[Dof],
+        source: &str,
+    ) -> Result<DMatrix<f64>, ReadError> {
+        if self.form != 2 && self.form != 9 {
+            return Err(ReadError::new(source, Some(self.line), format!(
+                "matrix `{}` is IFO {}; an output transformation matrix is rectangular (IFO 9 or 2)",
+                self.name, self.form
+            )));
+        }
+        let ri: HashMap<Dof, usize> = rows.iter().enumerate().map(|(i, &d)| (d, i)).collect();
+        let ci: HashMap<Dof, usize> = columns.iter().enumerate().map(|(i, &d)| (d, i)).collect();
+        let mut m = DMatrix::zeros(rows.len(), columns.len());
+        let mut set: HashMap<(usize, usize), usize> = HashMap::new();
+        for e in &self.entries {
+            let fail = |what: &str, d: Dof| {
+                ReadError::new(
+                    source,
+                    Some(e.line),
+                    format!(
+                        "matrix `{}` has an entry at {what} {d}, which its DOF map does not list",
+                        self.name
+                    ),
+                )
+            };
+            let i = *ri.get(&e.row).ok_or_else(|| fail("output row", e.row))?;
+            let j = *ci.get(&e.column).ok_or_else(|| fail("column", e.column))?;
+            if let Some(l) = set.insert((i, j), e.line) {
+                return Err(ReadError::new(
+                    source,
+                    Some(e.line),
+                    format!(
+                        "matrix `{}`: the entry at ({}, {}) is given again (first on line {l})",
+                        self.name, e.row, e.column
+                    ),
+                ));
+            }
+            m[(i, j)] = e.value;
         }
         Ok(m)
     }

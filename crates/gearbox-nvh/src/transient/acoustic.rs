@@ -37,6 +37,9 @@ pub struct Emission {
     pub x: f64,
     pub v: f64,
     pub a: f64,
+    /// Instantaneous equivalent radiated power of the patches, W (0 without patches): linear
+    /// between step ends on the grid, whose mean over whole periods it keeps.
+    pub erp: f64,
 }
 
 /// Points of the Lagrange stencil that reads the delayed source between grid samples.
@@ -85,6 +88,11 @@ pub struct Acoustics {
     /// Mesh period count at the newest grid sample (window boundaries).
     period_grid: f64,
     fast_factor: f64,
+    /// The patches' ERP on the grid: fast weighting, and the sum over the open window and the
+    /// mean of the latest closed one (the windows of the receivers' steady level).
+    erp_fast: f64,
+    erp_sum: f64,
+    erp_steady: f64,
 }
 
 impl Acoustics {
@@ -94,12 +102,15 @@ impl Acoustics {
         let (radiators, receivers) = match &model.spec().acoustics {
             Some(a) => (
                 {
+                    // Each radiator's coordinate, or its output point's terms.
                     let terms: Vec<(usize, f64)> = a
                         .radiators
                         .iter()
-                        .filter_map(|r| {
-                            s.index_of(&r.coordinate)
-                                .map(|i| (i, a.density * r.area / (2.0 * PI)))
+                        .flat_map(|r| {
+                            let c = a.density * r.area / (2.0 * PI);
+                            s.link_terms(model.spec(), &r.coordinate, crate::model::format::GROUND)
+                                .into_iter()
+                                .map(move |(i, f)| (i, c * f))
                         })
                         .collect();
                     match basis {
@@ -156,6 +167,9 @@ impl Acoustics {
             period_last: 0.0,
             period_grid: 0.0,
             fast_factor: 1.0 - (-DT / TAU_FAST).exp(),
+            erp_fast: 0.0,
+            erp_sum: 0.0,
+            erp_steady: 0.0,
         }
     }
 
@@ -183,6 +197,9 @@ impl Acoustics {
             r.count = 0;
             r.steady_p2 = 0.0;
         }
+        self.erp_fast = 0.0;
+        self.erp_sum = 0.0;
+        self.erp_steady = 0.0;
     }
 
     /// The emission of the state with positions and velocities `y` (`2n` values) and
@@ -276,6 +293,9 @@ impl Acoustics {
         let (mut head, mut written) = (self.head, self.written);
         let mut next_period = self.next_period;
         let ff = self.fast_factor;
+        let (erp0, erp1) = (e0.erp, e1.erp);
+        let (mut erp_fast, mut erp_sum, mut erp_steady) =
+            (self.erp_fast, self.erp_sum, self.erp_steady);
         let ring = &mut self.ring[..];
         loop {
             let tk = grid0 + written as f64 * DT;
@@ -301,6 +321,16 @@ impl Acoustics {
             if new_period {
                 next_period = period.floor() + 1.0;
             }
+            let erp = erp0 + th * (erp1 - erp0);
+            erp_fast += ff * (erp - erp_fast);
+            erp_sum += erp;
+            // The receivers share one window count (the first's).
+            if let Some(r) = self.receivers.first() {
+                if new_period && r.count + 1 >= WINDOW_SAMPLES {
+                    erp_steady = erp_sum / (r.count + 1) as f64;
+                    erp_sum = 0.0;
+                }
+            }
             for r in self.receivers.iter_mut() {
                 let p = delayed(ring, head, written, r) * r.inv_r;
                 r.p2_fast += ff * (p * p - r.p2_fast);
@@ -317,6 +347,9 @@ impl Acoustics {
         self.head = head;
         self.written = written;
         self.next_period = next_period;
+        self.erp_fast = erp_fast;
+        self.erp_sum = erp_sum;
+        self.erp_steady = erp_steady;
         self.t_last = t1;
         self.s_last = e1.a;
         self.prev = (h > 0.0).then_some((t0, e0));
@@ -347,6 +380,12 @@ impl Acoustics {
         level(self.receivers[k].steady_p2)
     }
 
+    /// The patches' ERP level, dB re 1 pW: fast weighting (0.125 s) and the mean over the
+    /// latest window of whole mesh periods (that of `spl_steady`).
+    pub fn erp_levels(&self) -> (f64, f64) {
+        (power_level(self.erp_fast), power_level(self.erp_steady))
+    }
+
     pub fn write(&self, w: &mut Writer) {
         w.f64s(&self.ring);
         w.f64(self.t0);
@@ -370,6 +409,11 @@ impl Acoustics {
             w.u64(r.count);
             w.f64(r.steady_p2);
         }
+        w.f64(self.seg.erp);
+        w.f64(e.erp);
+        w.f64(self.erp_fast);
+        w.f64(self.erp_sum);
+        w.f64(self.erp_steady);
     }
 
     pub fn read(&mut self, rd: &mut Reader<'_>) -> Result<(), String> {
@@ -383,13 +427,12 @@ impl Acoustics {
         self.seg.v = rd.f64()?;
         self.seg.a = rd.f64()?;
         let t = rd.f64()?;
-        let e = Emission {
+        let mut e = Emission {
             x: rd.f64()?,
             v: rd.f64()?,
             a: rd.f64()?,
+            erp: 0.0,
         };
-        // No segment before is written as a NaN time.
-        self.prev = (!t.is_nan()).then_some((t, e));
         self.period_last = rd.f64()?;
         self.period_grid = rd.f64()?;
         self.next_period = self.period_grid.floor() + 1.0;
@@ -405,6 +448,13 @@ impl Acoustics {
             r.count = rd.u64()?;
             r.steady_p2 = rd.f64()?;
         }
+        self.seg.erp = rd.f64()?;
+        e.erp = rd.f64()?;
+        // No segment before is written as a NaN time.
+        self.prev = (!t.is_nan()).then_some((t, e));
+        self.erp_fast = rd.f64()?;
+        self.erp_sum = rd.f64()?;
+        self.erp_steady = rd.f64()?;
         Ok(())
     }
 }
@@ -428,7 +478,8 @@ impl Acoustics {
         let levels = self
             .receivers
             .iter()
-            .flat_map(|r| [r.p2_fast, r.sum_p2, r.steady_p2]);
+            .flat_map(|r| [r.p2_fast, r.sum_p2, r.steady_p2])
+            .chain([self.erp_fast, self.erp_sum, self.erp_steady, self.seg.erp]);
         let finite = values.iter().chain(&self.ring).all(|v| v.is_finite())
             && levels.clone().all(|v| v.is_finite() && v >= 0.0);
         if !finite {
@@ -614,13 +665,18 @@ fn level(p2: f64) -> f64 {
     10.0 * (p2.max(FLOOR_P2) / (P_REF * P_REF)).log10()
 }
 
+/// Power level re 1 pW, floored like the pressure levels (-100 dB).
+fn power_level(w: f64) -> f64 {
+    10.0 * (w.max(1e-22) / crate::analysis::acoustics::W_REF).log10()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     fn emission_of(x: impl Fn(f64) -> [f64; 3], t: f64) -> Emission {
         let [x, v, a] = x(t);
-        Emission { x, v, a }
+        Emission { x, v, a, erp: 0.0 }
     }
 
     /// Displacement `sum c_k t^k` with its two derivatives.

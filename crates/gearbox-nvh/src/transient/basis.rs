@@ -119,6 +119,23 @@ impl Basis {
         row.iter().zip(x).map(|(p, x)| p * x).sum()
     }
 
+    /// Every physical coordinate's position, velocity and acceleration from the generalized
+    /// ones, interleaved into `out` (`3 n` values: `q_i, v_i, a_i`): one pass over `Psi`.
+    pub fn recover(&self, q: &[f64], v: &[f64], a: &[f64], out: &mut [f64]) {
+        let r = self.r;
+        for (row, o) in self.psi.chunks_exact(r).zip(out.chunks_exact_mut(3)) {
+            let (mut x, mut y, mut z) = (0.0, 0.0, 0.0);
+            for k in 0..r {
+                x += row[k] * q[k];
+                y += row[k] * v[k];
+                z += row[k] * a[k];
+            }
+            o[0] = x;
+            o[1] = y;
+            o[2] = z;
+        }
+    }
+
     /// Row `i` of `Psi`.
     pub fn row(&self, i: usize) -> &[f64] {
         &self.psi[i * self.r..(i + 1) * self.r]

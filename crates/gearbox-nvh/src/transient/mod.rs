@@ -389,6 +389,16 @@ impl Simulator {
                     "W",
                     "equivalent radiated power of the patches, instantaneous (rho c sum A v_n^2; its mean over a period is the ERP)",
                 ));
+                v.push(real(
+                    "ac_erp_fast",
+                    "dB",
+                    "ERP level re 1 pW, exponential fast weighting (0.125 s)",
+                ));
+                v.push(real(
+                    "ac_erp_steady",
+                    "dB",
+                    "ERP level re 1 pW, mean over the latest window of whole mesh periods",
+                ));
             }
         }
         v.push(real("sol_energy", "J", "mechanical energy E"));
@@ -580,9 +590,7 @@ impl Simulator {
         self.energy_jumps = 0.0;
         self.refresh();
         let n = self.sys.n();
-        let e = self
-            .acoustics
-            .emission(&self.y, &self.solver.stepper.f0()[n..2 * n]);
+        let e = self.emit(&self.y, &self.solver.stepper.f0()[n..2 * n]);
         let period = self.period(self.t, &self.y);
         self.acoustics.restart(self.t, e, period);
         self.fill_outputs();
@@ -1092,7 +1100,8 @@ impl Simulator {
             }
             let w = ex.w_nodes[i * nm..(i + 1) * nm].iter().copied();
             let a = ex.prop.output(&self.y_ev[..2 * n], w);
-            let e = self.acoustics.emission_at(&self.y_ev[..2 * n], a);
+            let mut e = self.acoustics.emission_at(&self.y_ev[..2 * n], a);
+            e.erp = self.erp(&self.y_ev[n..2 * n]);
             if let Some(it) = self.sys.layout.theta {
                 self.y_ev[it] = theta[i];
             }
@@ -1109,9 +1118,7 @@ impl Simulator {
         self.pin_theta();
         self.stats.steps += 1;
         self.sys.rhs(t1, &self.y, self.solver.stepper.f0_mut());
-        let e = self
-            .acoustics
-            .emission(&self.y, &self.solver.stepper.f0()[n..2 * n]);
+        let e = self.emit(&self.y, &self.solver.stepper.f0()[n..2 * n]);
         let period = self.period(self.t, &self.y);
         self.acoustics.advance(self.t, e, period);
     }
@@ -1135,9 +1142,7 @@ impl Simulator {
                 self.t = t;
                 self.pin_theta();
                 let n = self.sys.n();
-                let e = self
-                    .acoustics
-                    .emission(&self.y, &self.solver.stepper.f0()[n..2 * n]);
+                let e = self.emit(&self.y, &self.solver.stepper.f0()[n..2 * n]);
                 let period = self.period(self.t, &self.y);
                 self.acoustics.advance(self.t, e, period);
             }
@@ -1152,7 +1157,7 @@ impl Simulator {
         let n = self.sys.n();
         // The acoustic source up to the event uses the old mode (left limit).
         self.sys.rhs(t_ev, &self.y_ev, &mut self.f_ev);
-        let left = self.acoustics.emission(&self.y_ev, &self.f_ev[n..2 * n]);
+        let left = self.emit(&self.y_ev, &self.f_ev[n..2 * n]);
         let period = self.period(t_ev, &self.y_ev);
         self.acoustics.advance(t_ev, left, period);
         let no_progress = 1e-15 * self.t.abs().max(1.0) + 1e-9 * self.options.max_step.min(1e-3);
@@ -1188,12 +1193,21 @@ impl Simulator {
             }
         }
         self.refresh();
-        let a = self
-            .acoustics
-            .emission(&self.y, &self.solver.stepper.f0()[n..2 * n])
-            .a;
+        let a = self.emit(&self.y, &self.solver.stepper.f0()[n..2 * n]).a;
         self.acoustics.jump(a);
         Ok(())
+    }
+
+    /// The receivers' emission of the state `y` with accelerations `a`, and the patches' ERP.
+    fn emit(&self, y: &[f64], a: &[f64]) -> acoustic::Emission {
+        let mut e = self.acoustics.emission(y, a);
+        e.erp = self.erp(&y[a.len()..2 * a.len()]);
+        e
+    }
+
+    /// Instantaneous ERP of the velocities `v` (0 without patches).
+    fn erp(&self, v: &[f64]) -> f64 {
+        self.sys.patches.as_ref().map_or(0.0, |p| p.power(v))
     }
 
     /// First mesh's phase in mesh periods (a 1 ms clock without meshes).
@@ -1208,18 +1222,23 @@ impl Simulator {
         let n = self.sys.n();
         let (t, y) = (self.t, &self.y);
         let f = self.solver.stepper.f0();
-        let o = &mut self.outputs;
+        let (q, v, a) = (&y[..n], &y[n..2 * n], &f[n..2 * n]);
+        let dof = self.sys.dof();
+        let (coords, rest) = self.outputs.split_at_mut(3 * dof);
+        match &self.sys.basis {
+            Some(b) => b.recover(q, v, a, coords),
+            None => {
+                for (i, c) in coords.chunks_exact_mut(3).enumerate() {
+                    c.copy_from_slice(&[q[i], v[i], a[i]]);
+                }
+            }
+        }
+        let o = rest;
         let mut k = 0;
         let mut push = |v: f64| {
             o[k] = v;
             k += 1;
         };
-        let (q, v, a) = (&y[..n], &y[n..2 * n], &f[n..2 * n]);
-        for i in 0..self.sys.dof() {
-            push(self.sys.coordinate(i, q));
-            push(self.sys.coordinate(i, v));
-            push(self.sys.coordinate(i, a));
-        }
         for j in 0..self.sys.meshes.len() {
             let s = self.sys.mesh_state(j, t, y);
             push(s.delta);
@@ -1238,6 +1257,9 @@ impl Simulator {
         }
         if let Some(patches) = &self.sys.patches {
             push(patches.power(&y[n..2 * n]));
+            let (fast, steady) = self.acoustics.erp_levels();
+            push(fast);
+            push(steady);
         }
         let w = &y[self.sys.layout.acc..];
         let e = self.sys.energy(t, y);

@@ -290,15 +290,14 @@ impl System {
             .bearings
             .iter()
             .map(|b| {
-                let a = s.index_of(&b.from);
-                let bb = s.index_of(&b.to);
+                let d = s.link_terms(spec, &b.from, &b.to);
                 let linear = b.clearance == 0.0 && b.exponent == 1.0;
                 if !linear {
-                    remove_link(&mut k_s, a, bb, b.stiffness);
+                    remove_link(&mut k_s, &d, b.stiffness);
                 }
                 BearingModel {
                     name: b.name.clone(),
-                    d: crate::model::statics::link_terms(a, bb),
+                    d,
                     k: b.stiffness,
                     clearance: b.clearance,
                     exponent: b.exponent,
@@ -1222,16 +1221,12 @@ fn add(f: &mut [f64], terms: &[(usize, f64)], scale: f64) {
     }
 }
 
-fn remove_link(k: &mut nalgebra::DMatrix<f64>, a: Option<usize>, b: Option<usize>, v: f64) {
-    if let Some(i) = a {
-        k[(i, i)] -= v;
-    }
-    if let Some(j) = b {
-        k[(j, j)] -= v;
-    }
-    if let (Some(i), Some(j)) = (a, b) {
-        k[(i, j)] += v;
-        k[(j, i)] += v;
+/// `k -= v d d^T`: a link's stiffness out of the linear structure.
+fn remove_link(k: &mut nalgebra::DMatrix<f64>, d: &[(usize, f64)], v: f64) {
+    for &(i, di) in d {
+        for &(j, dj) in d {
+            k[(i, j)] -= v * di * dj;
+        }
     }
 }
 
