@@ -13,7 +13,8 @@
 //! physical run (the mesh force over the common span); the growth exponents of both.
 //!
 //! `cargo run --release -p gearbox-nvh-fmu --example superelement_fmu [MAX_N [MIN_N]]`
-//! (`SE_FMU_MODAL_ONLY=1`: without the physical peer, for profiling)
+//! (`SE_FMU_MODAL_ONLY=1`: without the physical peer; `SE_FMU_STEPS=N`: N modal steps instead of
+//! 1000; both for profiling)
 #![allow(unsafe_code)]
 
 use gearbox_nvh::model::Model;
@@ -136,7 +137,7 @@ fn main() {
         let t = Instant::now();
         let mut modal = start(&model, &dir, CUTOFF_HZ);
         let init = t.elapsed().as_secs_f64();
-        let steps = 1000;
+        let steps = std::env::var("SE_FMU_STEPS").map_or(1000, |v| v.parse().unwrap());
         let (s_modal, f_modal) = timed(&mut modal, steps);
         let truncation = modal.values[modal.truncation];
         // The peer: every step when cheap, a shorter span scaled when not.
@@ -190,7 +191,7 @@ fn main() {
     for (label, t) in [("modal", &t_modal), ("physical", &t_phys)] {
         // The physical runs are the smaller sizes, first in `ns`.
         if let Some((e, first, last)) = growth_exponent(&ns, t, 60.0) {
-            println!("growth exponent from {first} to {last} DOFs: {label} {e:.2}");
+            println!("growth exponent from {first:.0} to {last:.0} DOFs: {label} {e:.2}");
         }
     }
 }

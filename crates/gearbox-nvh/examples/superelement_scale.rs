@@ -98,7 +98,7 @@ fn main() {
         growth_exponent(&ns, &t_modal, 100.0),
     ) {
         println!(
-            "\ngrowth exponent from {first} to {last} DOFs: direct sweep {d:.2}, modal sweep {m:.2}"
+            "\ngrowth exponent from {first:.0} to {last:.0} DOFs: direct sweep {d:.2}, modal sweep {m:.2}"
         );
     }
 }

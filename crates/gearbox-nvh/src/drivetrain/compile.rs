@@ -442,7 +442,10 @@ impl<'a> Builder<'a> {
         let file = self.file;
         for (i, h) in file.drivetrain.housings.iter().enumerate() {
             let p = format!("drivetrain.housings[{i}]");
-            self.positive(&format!("{p}.mass"), h.mass);
+            let on_superelement = self.housing_coordinates(h, &p);
+            if on_superelement.is_none() {
+                self.positive(&format!("{p}.mass"), h.mass);
+            }
             if h.mount.rx != 0.0 || h.mount.ry != 0.0 {
                 self.fail(
                     format!("{p}.mount"),
@@ -455,9 +458,21 @@ impl<'a> Builder<'a> {
                 ("y", h.mount.y, damping.y),
                 ("z", h.mount.z, damping.z),
             ];
-            for (d, k, c) in dirs {
-                let coord = format!("{}_{d}", h.name);
-                self.coordinate(&coord, CoordinateKind::Translational, h.mass, &p);
+            for (j, (d, k, c)) in dirs.into_iter().enumerate() {
+                let coord = match &on_superelement {
+                    Some(names) => {
+                        // The superelement holds the mass; a mount is optional.
+                        if k == 0.0 && c == 0.0 {
+                            continue;
+                        }
+                        names[j].clone()
+                    }
+                    None => {
+                        let coord = format!("{}_{d}", h.name);
+                        self.coordinate(&coord, CoordinateKind::Translational, h.mass, &p);
+                        coord
+                    }
+                };
                 self.spring(format!("{}_mount_{d}", h.name), &coord, GROUND, k, &p);
                 if c != 0.0 {
                     self.damper(
@@ -691,13 +706,61 @@ impl<'a> Builder<'a> {
         }
     }
 
+    /// The x, y, z coordinates of a housing point on a superelement node (`None` for a lumped
+    /// point; a bad reference is reported).
+    fn housing_coordinates(&mut self, h: &Housing, p: &str) -> Option<[String; 3]> {
+        let (se_name, node) = match (&h.superelement, h.node) {
+            (None, None) => return None,
+            (Some(s), Some(n)) => (s, n),
+            _ => {
+                self.fail(
+                    p,
+                    "a housing point on a superelement needs both `superelement` and `node`",
+                );
+                return None;
+            }
+        };
+        if h.mass != 0.0 {
+            self.fail(
+                format!("{p}.mass"),
+                "a superelement node's mass is in the superelement's matrices: leave `mass` out",
+            );
+        }
+        let Some(se) = self.file.superelements.iter().find(|s| &s.name == se_name) else {
+            self.fail(
+                format!("{p}.superelement"),
+                format!("no superelement `{se_name}` in `superelements`"),
+            );
+            return None;
+        };
+        Some([1u8, 2, 3].map(|component| {
+            crate::superelement::attach::dof_name(se, crate::superelement::Dof { node, component })
+        }))
+    }
+
     /// Translational coordinates of a housing point, or `ground` three times.
     fn housing(&mut self, name: &str, path: &str) -> Option<[String; 3]> {
         if name == GROUND {
             return Some([GROUND, GROUND, GROUND].map(String::from));
         }
-        if self.file.drivetrain.housings.iter().any(|h| h.name == name) {
-            return Some(["x", "y", "z"].map(|d| format!("{name}_{d}")));
+        if let Some(h) = self
+            .file
+            .drivetrain
+            .housings
+            .iter()
+            .find(|h| h.name == name)
+        {
+            // A bad superelement reference is reported once, by `housings`.
+            let on = h.superelement.as_ref().zip(h.node).and_then(|(s, node)| {
+                let se = self.file.superelements.iter().find(|x| &x.name == s)?;
+                Some([1u8, 2, 3].map(|component| {
+                    crate::superelement::attach::dof_name(
+                        se,
+                        crate::superelement::Dof { node, component },
+                    )
+                }))
+            });
+            return Some(on.unwrap_or_else(|| ["x", "y", "z"].map(|d| format!("{name}_{d}"))));
         }
         self.fail(
             path,
@@ -843,6 +906,7 @@ impl<'a> Builder<'a> {
             self.coordinate(&name, kind, m, &path);
         }
         self.apply_spin_signs();
+        self.out.superelements = self.file.superelements.clone();
         Ok(Compiled {
             model: self.out,
             origin: self.origin,

@@ -31,6 +31,10 @@ pub struct DrivetrainFile {
     pub acoustics: Option<Acoustics>,
     #[serde(default)]
     pub solver: Solver,
+    /// Reduced FE housings (the generic model's `superelements[]`, docs/superelement.md):
+    /// housing points may be their interface nodes.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub superelements: Vec<crate::model::format::Superelement>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -255,11 +259,19 @@ pub struct BearingMatrix {
 pub struct Housing {
     /// `hsg` or `hsg_<something>`.
     pub name: String,
-    /// kg
+    /// kg (a lumped point; 0 on a superelement node, whose mass is the superelement's).
+    #[serde(default)]
     pub mass: f64,
-    /// N/m per direction (rx, ry must be 0).
+    /// N/m per direction (rx, ry must be 0); optional on a superelement node.
+    #[serde(default)]
     pub mount: Directions,
     pub mount_damping: Option<Directions>,
+    /// The point is interface node `node` of this superelement: its x, y, z coordinates
+    /// (components 1-3) instead of a lumped mass.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub superelement: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub node: Option<u64>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]

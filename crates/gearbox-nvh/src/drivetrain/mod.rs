@@ -21,6 +21,7 @@ pub use compile::{Compiled, Signs, STIFFNESS_PER_WIDTH};
 pub use format::DrivetrainFile;
 
 use crate::model::{validate, FieldError, Model, ModelError, ModelFile, Structure};
+use std::path::Path;
 
 /// Whether JSON text is a drivetrain file (a top-level object with a `drivetrain` key).
 pub fn is_drivetrain(text: &str) -> bool {
@@ -31,19 +32,30 @@ pub fn is_drivetrain(text: &str) -> bool {
 }
 
 /// Parse, compile and check a drivetrain file; `source` names it in errors.
-pub fn model_from_json(text: &str, source: &str) -> Result<Model, ModelError> {
+pub fn model_from_json(text: &str, source: &str, dir: Option<&Path>) -> Result<Model, ModelError> {
     let file: DrivetrainFile = crate::model::parse_json(text, source)?;
-    from_file(&file, source)
+    from_file_in(&file, source, dir)
 }
 
-/// Compile and check a parsed drivetrain file.
+/// Compile and check a parsed drivetrain file (superelement files relative to the working
+/// directory).
 pub fn from_file(file: &DrivetrainFile, source: &str) -> Result<Model, ModelError> {
+    from_file_in(file, source, None)
+}
+
+/// Compile and check a parsed drivetrain file whose superelement and transfer-vector files
+/// are relative to `dir`.
+pub fn from_file_in(
+    file: &DrivetrainFile,
+    source: &str,
+    dir: Option<&Path>,
+) -> Result<Model, ModelError> {
     let invalid = |errors| ModelError::Invalid {
         source: source.to_string(),
         errors,
     };
-    let compiled = to_model_file(file).map_err(invalid)?;
-    Model::new(compiled.model, source).map_err(|e| match e {
+    let compiled = to_model_file_in(file, dir).map_err(invalid)?;
+    Model::new_in(compiled.model, source, dir).map_err(|e| match e {
         ModelError::Invalid { errors, .. } => invalid(remap(errors, &compiled.origin)),
         other => other,
     })
@@ -51,7 +63,21 @@ pub fn from_file(file: &DrivetrainFile, source: &str) -> Result<Model, ModelErro
 
 /// The generic model of a drivetrain (both passes), or every problem with its drivetrain path.
 pub fn to_model_file(file: &DrivetrainFile) -> Result<Compiled, Vec<FieldError>> {
-    let first = compile::compile(file, &Signs::default())?;
+    to_model_file_in(file, None)
+}
+
+/// [`to_model_file`] with the superelements' files relative to `dir`; the second pass keeps
+/// them unresolved (the model check resolves them).
+pub fn to_model_file_in(
+    file: &DrivetrainFile,
+    dir: Option<&Path>,
+) -> Result<Compiled, Vec<FieldError>> {
+    let mut first = compile::compile(file, &Signs::default())?;
+    // The first pass checks the compiled elements, which may attach to superelement DOFs.
+    let problems = crate::superelement::attach::resolve(&mut first.model, dir);
+    if !problems.is_empty() {
+        return Err(problems);
+    }
     let problems = validate::check(&first.model);
     if !problems.is_empty() {
         return Err(remap(problems, &first.origin));

@@ -53,7 +53,7 @@ impl Model {
     /// [`Self::from_json`] for text from a file in `dir`: superelement files are relative to it.
     pub fn from_json_in(text: &str, source: &str, dir: Option<&Path>) -> Result<Model, ModelError> {
         if crate::drivetrain::is_drivetrain(text) {
-            return crate::drivetrain::model_from_json(text, source);
+            return crate::drivetrain::model_from_json(text, source, dir);
         }
         let spec: ModelFile = parse_json(text, source)?;
         Model::new_in(spec, source, dir)

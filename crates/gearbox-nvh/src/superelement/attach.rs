@@ -52,19 +52,24 @@ pub fn files(se: &Superelement) -> Vec<&str> {
 }
 
 /// `(element name, file)` for every file the superelements and the acoustic transfer vectors
-/// of a model text read (paths as written, relative to the model file); empty for text that is
-/// not a generic model file.
+/// of a model text (generic or drivetrain) read, paths as written, relative to the model file;
+/// empty for text that is neither.
 pub fn referenced_files(model_text: &str) -> Vec<(String, String)> {
-    let Ok(spec) = serde_json::from_str::<ModelFile>(model_text) else {
-        return Vec::new();
+    let (superelements, acoustics) = match serde_json::from_str::<ModelFile>(model_text) {
+        Ok(spec) => (spec.superelements, spec.acoustics),
+        Err(_) => {
+            match serde_json::from_str::<crate::drivetrain::format::DrivetrainFile>(model_text) {
+                Ok(d) => (d.superelements, d.acoustics),
+                Err(_) => return Vec::new(),
+            }
+        }
     };
     // Acoustic transfer vectors are read beside the model as well.
-    let atv = spec
-        .acoustics
-        .iter()
-        .flat_map(|a| &a.transfer_vectors)
-        .map(|t| (t.name.clone(), t.file.clone()));
-    spec.superelements
+    let atv = acoustics
+        .into_iter()
+        .flat_map(|a| a.transfer_vectors)
+        .map(|t| (t.name, t.file));
+    superelements
         .iter()
         .flat_map(|se| {
             files(se)
@@ -249,6 +254,14 @@ fn units(u: &Units) -> Result<[f64; 4], String> {
 }
 
 const COMPONENTS: [&str; 6] = ["x", "y", "z", "rx", "ry", "rz"];
+
+/// The coordinate name of DOF `d` of superelement `se`: its `interface` name or the default.
+pub fn dof_name(se: &Superelement, d: Dof) -> String {
+    se.interface
+        .iter()
+        .find(|f| f.node == d.node && f.component == d.component)
+        .map_or_else(|| default_name(&se.name, d), |f| f.name.clone())
+}
 
 fn default_name(se: &str, d: Dof) -> String {
     match d.component {
