@@ -90,6 +90,10 @@ pub struct Instance {
     guid: String,
     base: Model,
     table: VariableTable,
+    /// Per variable (index = value reference - 1): its type and binding, packed, so that
+    /// reading thousands of outputs per step walks 16 bytes per value instead of the table's
+    /// full entries.
+    dispatch: Vec<(VarType, Binding)>,
     exc: ExcitationContext,
     /// Strings handed out by the last fmi2GetString (valid until the next call).
     strings: Vec<CString>,
@@ -336,11 +340,16 @@ impl Instance {
     // ----- get and set ----------------------------------------------------------------------
 
     fn var(&self, vr: u32, ty: VarType) -> FmiResult<usize> {
-        fmi2_cs::resolve(&self.table.vars, vr, ty)
+        let i = (vr as usize).wrapping_sub(1);
+        match self.dispatch.get(i) {
+            Some(&(t, _)) if t == ty => Ok(i),
+            // The error message names the variable.
+            _ => fmi2_cs::resolve(&self.table.vars, vr, ty),
+        }
     }
 
     fn value(&mut self, i: usize) -> FmiResult<f64> {
-        let binding = self.table.vars[i].binding;
+        let binding = self.dispatch[i].1;
         Ok(match binding {
             Binding::Param(t) => params::get(&self.d.spec, t),
             Binding::Input(_, input) => self.d.sim.input_signal(input).map_or(f64::NAN, |s| s.v),
@@ -695,6 +704,7 @@ impl Slave for Instance {
             name: name.to_string(),
             guid: own,
             base,
+            dispatch: table.vars.iter().map(|v| (v.ty, v.binding)).collect(),
             table,
             exc: ExcitationContext {
                 resources,
