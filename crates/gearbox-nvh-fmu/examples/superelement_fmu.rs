@@ -26,7 +26,7 @@ use serde_json::json;
 use std::ffi::CString;
 use std::path::Path;
 use std::time::Instant;
-use test_support::housing::{growth_exponent, write_wall_superelement};
+use test_support::housing::{growth_exponent, sizes_from_args, write_wall_superelement};
 
 const H: f64 = 1e-4;
 /// Three times the highest excitation frequency: the mesh frequency at 3000 rpm (1150 Hz)
@@ -115,12 +115,7 @@ fn timed(run: &mut Run, steps: usize) -> (f64, Vec<f64>) {
 }
 
 fn main() {
-    let max_n: usize = std::env::args().nth(1).map_or(1000, |a| a.parse().unwrap());
-    let min_n: usize = std::env::args().nth(2).map_or(0, |a| a.parse().unwrap());
-    let sizes: Vec<usize> = [4, 16, 64, 128, 256, 512, 1000, 2000, 3000]
-        .into_iter()
-        .filter(|&n| (min_n..=max_n).contains(&n))
-        .collect();
+    let sizes = sizes_from_args();
     let root = std::env::temp_dir().join("gearbox_nvh_superelement_fmu");
     println!("| DOFs | model DOFs | basis | truncation | init s (modal) | modal: s per simulated s | physical: s per simulated s | physical / modal | mesh force difference |");
     println!("|---|---|---|---|---|---|---|---|---|");

@@ -13,19 +13,14 @@
 use gearbox_nvh::analysis::sweep::{sweep_with, OrderEvaluator};
 use gearbox_nvh::model::Model;
 use std::time::Instant;
-use test_support::housing::{growth_exponent, write_wall_superelement};
+use test_support::housing::{growth_exponent, sizes_from_args, write_wall_superelement};
 
 const POINTS: usize = 500;
 const FROM: f64 = 1000.0;
 const TO: f64 = 6000.0;
 
 fn main() {
-    let max_n: usize = std::env::args().nth(1).map_or(1000, |a| a.parse().unwrap());
-    let min_n: usize = std::env::args().nth(2).map_or(0, |a| a.parse().unwrap());
-    let sizes: Vec<usize> = [4, 16, 64, 128, 256, 512, 1000, 2000, 3000]
-        .into_iter()
-        .filter(|&n| (min_n..=max_n).contains(&n))
-        .collect();
+    let sizes = sizes_from_args();
     let dir = std::env::temp_dir().join("gearbox_nvh_superelement_scale");
     let top = 23.0 * TO / 60.0;
     let rpms: Vec<f64> = (0..POINTS)

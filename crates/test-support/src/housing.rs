@@ -204,3 +204,18 @@ pub fn growth_exponent(ns: &[f64], ys: &[f64], from: f64) -> Option<(f64, f64, f
     let sxx: f64 = lx.iter().map(|x| (x - mx) * (x - mx)).sum();
     Some((sxy / sxx, lx[0].exp(), lx[lx.len() - 1].exp()))
 }
+
+/// The superelement sizes of the scale examples, 4 to 3000 DOFs, within the command line's
+/// `[MAX_N [MIN_N]]` (default: up to 1000).
+pub fn sizes_from_args() -> Vec<usize> {
+    let arg = |k: usize, default: usize| {
+        std::env::args()
+            .nth(k)
+            .map_or(default, |a| a.parse().expect("a number of DOFs"))
+    };
+    let (max_n, min_n) = (arg(1, 1000), arg(2, 0));
+    [4, 16, 64, 128, 256, 512, 1000, 2000, 3000]
+        .into_iter()
+        .filter(|&n| (min_n..=max_n).contains(&n))
+        .collect()
+}

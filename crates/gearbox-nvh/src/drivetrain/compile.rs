@@ -709,9 +709,9 @@ impl<'a> Builder<'a> {
     /// The x, y, z coordinates of a housing point on a superelement node (`None` for a lumped
     /// point; a bad reference is reported).
     fn housing_coordinates(&mut self, h: &Housing, p: &str) -> Option<[String; 3]> {
-        let (se_name, node) = match (&h.superelement, h.node) {
+        let se_name = match (&h.superelement, h.node) {
             (None, None) => return None,
-            (Some(s), Some(n)) => (s, n),
+            (Some(s), Some(_)) => s,
             _ => {
                 self.fail(
                     p,
@@ -726,13 +726,21 @@ impl<'a> Builder<'a> {
                 "a superelement node's mass is in the superelement's matrices: leave `mass` out",
             );
         }
-        let Some(se) = self.file.superelements.iter().find(|s| &s.name == se_name) else {
+        if !self.file.superelements.iter().any(|s| &s.name == se_name) {
             self.fail(
                 format!("{p}.superelement"),
                 format!("no superelement `{se_name}` in `superelements`"),
             );
             return None;
-        };
+        }
+        self.superelement_node(h)
+    }
+
+    /// The x, y, z coordinate names of a housing point on a superelement node, when its
+    /// reference resolves (the problems are reported by [`Self::housing_coordinates`]).
+    fn superelement_node(&self, h: &Housing) -> Option<[String; 3]> {
+        let (name, node) = h.superelement.as_ref().zip(h.node)?;
+        let se = self.file.superelements.iter().find(|x| &x.name == name)?;
         Some([1u8, 2, 3].map(|component| {
             crate::superelement::attach::dof_name(se, crate::superelement::Dof { node, component })
         }))
@@ -751,15 +759,7 @@ impl<'a> Builder<'a> {
             .find(|h| h.name == name)
         {
             // A bad superelement reference is reported once, by `housings`.
-            let on = h.superelement.as_ref().zip(h.node).and_then(|(s, node)| {
-                let se = self.file.superelements.iter().find(|x| &x.name == s)?;
-                Some([1u8, 2, 3].map(|component| {
-                    crate::superelement::attach::dof_name(
-                        se,
-                        crate::superelement::Dof { node, component },
-                    )
-                }))
-            });
+            let on = self.superelement_node(h);
             return Some(on.unwrap_or_else(|| ["x", "y", "z"].map(|d| format!("{name}_{d}"))));
         }
         self.fail(

@@ -169,10 +169,11 @@ impl Basis {
 
     /// `Psi^T a` for a physical vector `a`.
     pub fn project_force(&self, a: &[f64]) -> Vec<f64> {
-        let terms: Vec<(usize, f64)> = a.iter().copied().enumerate().collect();
         let mut v = vec![0.0; self.r];
-        for (j, c) in self.project_terms(&terms) {
-            v[j] = c;
+        for (row, &ai) in self.psi.chunks_exact(self.r).zip(a) {
+            for (vj, p) in v.iter_mut().zip(row) {
+                *vj += ai * p;
+            }
         }
         v
     }
