@@ -299,6 +299,28 @@ fn a_sweep_reports_transfer_vector_receivers_and_package_ships_their_file() {
         .run_ok();
     let zip = zip::ZipArchive::new(std::fs::File::open(&fmu).unwrap()).unwrap();
     assert!(zip.file_names().any(|n| n == "resources/atv.csv"));
+    // The transient hears them through their causal FIR; these vectors have no propagation
+    // delay, so the FIR's cut at t = 0 drops much of the kernel, and simulate says so.
+    let out = dir.join("run.csv");
+    let run = tool()
+        .arg("simulate")
+        .arg(&model)
+        .args(["--t-end", "0.005", "--out"])
+        .arg(&out)
+        .run_ok();
+    let said = cli::stdout(&run);
+    assert!(
+        said.contains("transfer-vector receiver ac_bem: causal FIR of")
+            && said.contains("at 12400 Hz per patch")
+            && said.contains("(a delay short against the band edge's pulse)"),
+        "{said}"
+    );
+    let header = std::fs::read_to_string(&out).unwrap();
+    assert!(header
+        .lines()
+        .next()
+        .unwrap()
+        .contains(",ac_bem_p,ac_bem_spl_fast,"));
 }
 
 #[test]

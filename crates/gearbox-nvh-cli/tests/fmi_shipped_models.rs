@@ -160,28 +160,41 @@ np.savetxt(out, np.column_stack([r[n] for n in ["time"] + names]), delimiter=","
 
 /// A superelement model's FMU holds its matrix files in resources/ and, run by fmpy, gives the
 /// library's transient (the same solver on the same grid: to rounding); the DMIG one in modal
-/// coordinates (`sol_modal_cutoff`, a truncated basis), like the library's modal run.
+/// coordinates (`sol_modal_cutoff`, a truncated basis), like the library's modal run; the one
+/// with acoustic transfer vectors ships their table and its FIR receiver's outputs match too.
 #[test]
 fn superelement_fmus_ship_their_matrices_and_fmpy_matches_the_library() {
-    let names = ["hsg_panel_u", "hsg_seat_a", "hsg_wall_v", "ac_p", "ac_erp"];
-    for (file, cutoff) in [
-        ("benchmark_superelement.json", 0.0),
-        ("benchmark_superelement_dmig.json", 1000.0),
+    let common = ["hsg_panel_u", "hsg_seat_a", "hsg_wall_v", "ac_p", "ac_erp"];
+    for (file, cutoff, extra) in [
+        ("benchmark_superelement.json", 0.0, &[][..]),
+        ("benchmark_superelement_dmig.json", 1000.0, &[][..]),
+        (
+            "benchmark_superelement_atv.json",
+            0.0,
+            &["ac_bem_p", "ac_bem_spl_fast", "ac_bem_fir_error"][..],
+        ),
     ] {
+        let names: Vec<&str> = common.iter().chain(extra).copied().collect();
         let path = root().join("models").join(file);
         let (model, fmu) = package(&path, "superelement");
         let mut zip = zip::ZipArchive::new(std::fs::File::open(&fmu).unwrap()).unwrap();
         let files: Vec<String> = zip.file_names().map(String::from).collect();
         let spec: gearbox_nvh::model::ModelFile =
             serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
-        for f in gearbox_nvh::superelement::attach::files(&spec.superelements[0]) {
+        let atv = spec.acoustics.iter().flat_map(|a| &a.transfer_vectors);
+        let tables: Vec<String> = atv.map(|tv| tv.file.clone()).collect();
+        for f in gearbox_nvh::superelement::attach::files(&spec.superelements[0])
+            .into_iter()
+            .map(String::from)
+            .chain(tables)
+        {
             let name = format!("resources/{f}");
             assert!(files.contains(&name), "{file}: {name} not in {files:?}");
             let mut shipped = Vec::new();
             std::io::Read::read_to_end(&mut zip.by_name(&name).unwrap(), &mut shipped).unwrap();
             assert_eq!(
                 shipped,
-                std::fs::read(root().join("models").join(f)).unwrap()
+                std::fs::read(root().join("models").join(&f)).unwrap()
             );
         }
         let Some(py) = test_support::cli::venv_python(&root()) else {

@@ -8,6 +8,7 @@ use gearbox_nvh::analysis::acoustics::spl_of_peak;
 use gearbox_nvh::analysis::atv::check_range;
 use gearbox_nvh::analysis::sweep::OrderEvaluator;
 use gearbox_nvh::model::Model;
+use gearbox_nvh::transient::{Simulator, SolverOptions};
 use num_complex::Complex64;
 use serde_json::json;
 use std::f64::consts::PI;
@@ -207,4 +208,102 @@ fn bad_transfer_vectors_are_refused_with_the_file_line_and_reason() {
     std::fs::write(d.join("ok.csv"), format!("{head}100,ac_panel_patch,1,0\n")).unwrap();
     let e = model_in(&d, json!({"name": "bem", "file": "ok.csv"})).unwrap_err();
     says(&e, &["transfer_vectors[0].name"]);
+}
+
+/// The benchmark with the compact vectors as `ac_bem` (files in `atv_<tag>`), and the index of
+/// each named output.
+fn compact_transient_model(tag: &str) -> (Model, impl Fn(&str) -> usize) {
+    let d = dir(tag);
+    let one = |f: f64| vec![("ac_panel_patch".to_string(), compact(f))];
+    std::fs::write(d.join("atv.csv"), csv(one)).unwrap();
+    let model = model_in(&d, json!({"name": "ac_bem", "file": "atv.csv"})).unwrap();
+    let specs = Simulator::output_specs(&model);
+    let index = move |name: &str| {
+        specs
+            .iter()
+            .position(|v| v.name == name)
+            .unwrap_or_else(|| panic!("no output {name}"))
+    };
+    (model, index)
+}
+
+/// The largest difference of `ac_bem_p` from `ac_p` and the peak of `ac_p` over 0.03 to 0.06 s
+/// (3000 output times, off the FIR's 24 kHz grid).
+fn waveform_difference(sim: &mut Simulator, ac: usize, bem: usize) -> (f64, f64) {
+    sim.advance_to(0.03).unwrap();
+    let (mut worst, mut peak): (f64, f64) = (0.0, 0.0);
+    for k in 1..=3000 {
+        sim.advance_to(0.03 + k as f64 * 1.0e-5).unwrap();
+        let o = sim.outputs();
+        worst = worst.max((o[bem] - o[ac]).abs());
+        peak = peak.max(o[ac].abs());
+    }
+    (worst, peak)
+}
+
+/// The transient receiver of the transfer vectors (their causal FIR over the patch's normal
+/// displacement) against the compact radiator's delayed-acceleration pressure at the same
+/// receiver, over a run at the benchmark's 3000 rpm: the waveforms and the steady levels.
+#[test]
+fn the_transient_fir_receiver_hears_what_the_compact_radiator_radiates() {
+    let (model, index) = compact_transient_model("transient");
+    let (ac, bem) = (index("ac_p"), index("ac_bem_p"));
+    let mut sim = Simulator::new(&model, &SolverOptions::default()).unwrap();
+    let dropped = sim.outputs()[index("ac_bem_fir_error")];
+    println!("FIR drops {dropped:.2e} of the kernel");
+    assert!(dropped > 0.0 && dropped < 1e-6, "{dropped}");
+    let (worst, peak) = waveform_difference(&mut sim, ac, bem);
+    println!("peak {peak:.4e} Pa, largest difference {worst:.3e} Pa");
+    assert!(peak > 1e-3, "{peak}");
+    // Measured 8.4e-7 of the peak: the pressure is a delayed panel acceleration whose harmonics
+    // lie inside the table's band.
+    assert!(worst < 1e-5 * peak, "{worst} vs {peak}");
+    // Both windows of whole mesh periods closed at about 0.06 s: away from that.
+    sim.advance_to(0.07).unwrap();
+    let o = sim.outputs();
+    let (steady_ac, steady_bem) = (o[index("ac_spl_steady")], o[index("ac_bem_spl_steady")]);
+    println!("steady levels: compact {steady_ac:.5} dB, transfer vectors {steady_bem:.5} dB");
+    // The windows close on whole mesh periods found on each grid (within 42 us here).
+    assert!(steady_ac > 20.0 && (steady_ac - steady_bem).abs() < 2e-3);
+    let (fast_ac, fast_bem) = (o[index("ac_spl_fast")], o[index("ac_bem_spl_fast")]);
+    // Still rising (0.07 s of a 0.125 s time constant), and each level held since its newest
+    // sample: 42 us at the FIR's 24 kHz, 2.5 us on the compact grid, 0.002 dB of the rise.
+    println!("fast levels: compact {fast_ac:.5} dB, transfer vectors {fast_bem:.5} dB");
+    assert!((fast_ac - fast_bem).abs() < 5e-3, "{fast_ac} vs {fast_bem}");
+}
+
+/// The exponential method's runs feed the FIR from its quadrature nodes: the same agreement.
+#[test]
+fn the_fir_receiver_follows_the_exponential_method_too() {
+    let (model, index) = compact_transient_model("exponential");
+    let options = SolverOptions {
+        method: gearbox_nvh::transient::Method::Exponential,
+        ..SolverOptions::default()
+    };
+    let mut sim = Simulator::new(&model, &options).unwrap();
+    let (worst, peak) = waveform_difference(&mut sim, index("ac_p"), index("ac_bem_p"));
+    println!("exponential: peak {peak:.4e} Pa, largest difference {worst:.3e} Pa");
+    assert!(peak > 1e-3 && worst < 1e-5 * peak, "{worst} vs {peak}");
+}
+
+/// A saved state carries the FIR's history: the restored run continues bit for bit.
+#[test]
+fn a_restored_state_continues_the_fir_receiver_exactly() {
+    let (model, index) = compact_transient_model("state");
+    let (p, level) = (index("ac_bem_p"), index("ac_bem_spl_fast"));
+    let mut sim = Simulator::new(&model, &SolverOptions::default()).unwrap();
+    sim.advance_to(0.0123).unwrap();
+    let saved = sim.to_bytes();
+    sim.advance_to(0.02).unwrap();
+    let ahead = (sim.outputs()[p], sim.outputs()[level]);
+    let mut other = Simulator::new(&model, &SolverOptions::default()).unwrap();
+    other.restore_bytes(&saved).unwrap();
+    other.advance_to(0.02).unwrap();
+    assert!(ahead.0 != 0.0);
+    assert_eq!(ahead, (other.outputs()[p], other.outputs()[level]));
+    // A history that is not finite is refused.
+    let mut bad = saved.clone();
+    let at = bad.len() - 8;
+    bad[at..].copy_from_slice(&f64::NAN.to_le_bytes());
+    assert!(other.restore_bytes(&bad).is_err());
 }

@@ -85,4 +85,14 @@ fn advance_to_allocates_nothing() {
         n, 0,
         "linear Exponential: {n} allocations inside the stepping loop"
     );
+    // A superelement housing with ERP patches and a transfer-vector receiver (its FIR).
+    let atv = Model::load(std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../models/benchmark_superelement_atv.json"
+    )))
+    .unwrap();
+    for method in [Method::Explicit, Method::Exponential] {
+        let n = count(&atv, method, None);
+        assert_eq!(n, 0, "transfer vectors {method:?}: {n} allocations");
+    }
 }

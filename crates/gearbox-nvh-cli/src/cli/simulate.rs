@@ -184,6 +184,25 @@ struct Columns {
     pressure: Option<usize>,
 }
 
+/// Print each transfer-vector receiver's FIR; their manifest entries.
+fn transfer_receivers(sim: &Simulator) -> serde_json::Value {
+    let atv = sim.transfer_receivers();
+    let entries: Vec<serde_json::Value> = (0..atv.receivers())
+        .map(|k| {
+            let (name, fir) = atv.fir(k);
+            println!(
+                "transfer-vector receiver {name}: causal FIR of {} taps at {} Hz per patch, dropping {:.1e} of its kernel{}",
+                fir.taps,
+                fir.rate_hz,
+                fir.error,
+                if fir.error > 1e-3 { " (a delay short against the band edge's pulse)" } else { "" }
+            );
+            json!({"name": name, "taps": fir.taps, "rate_hz": fir.rate_hz, "dropped": fir.error})
+        })
+        .collect();
+    json!(entries)
+}
+
 pub fn run(a: &SimulateArgs) -> Result<(), String> {
     let ramp = check(a)?;
     let loaded = load_model(a.model.as_deref())?;
@@ -203,6 +222,7 @@ pub fn run(a: &SimulateArgs) -> Result<(), String> {
         json!({"cutoff_hz": b.cutoff_hz, "modes": b.modes, "corrections": b.corrections,
                "dof": b.dof(), "truncation": b.truncation})
     });
+    let firs = transfer_receivers(&sim);
     let specs = Simulator::output_specs(&model);
     let find = |n: &str| specs.iter().position(|s| s.name == n);
     let cols = Columns {
@@ -303,7 +323,7 @@ pub fn run(a: &SimulateArgs) -> Result<(), String> {
                 "t_end": a.t_end, "dt_out": a.dt_out, "mesh_load": a.mesh_load,
                 "drive_torque": a.drive_torque, "load_torque": a.load_torque,
                 "method": format!("{:?}", options.method), "rtol": options.rtol, "atol": options.atol,
-                "max_step": options.max_step, "modal": basis, "steps": stats.steps, "rejected_steps": stats.rejected,
+                "max_step": options.max_step, "modal": basis, "transfer_vectors": firs, "steps": stats.steps, "rejected_steps": stats.rejected,
                 "contact_events": stats.events, "wall_seconds": wall,
                 "steady_amplitudes": amplitudes.iter().map(|(n, a, w)| json!({"coordinate": n, "u_amplitude": a, "window_s": w})).collect::<Vec<_>>(),
             }),

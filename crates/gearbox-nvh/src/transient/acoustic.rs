@@ -56,10 +56,87 @@ struct Receiver {
     /// the source `delay` before the newest sample from the `STENCIL` points from there on.
     back: usize,
     weights: [f64; STENCIL],
+    level: Level,
+}
+
+/// A receiver's running levels: the fast-weighted `p^2` and the mean of `p^2` over the latest
+/// closed window of whole mesh periods.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Level {
     p2_fast: f64,
     sum_p2: f64,
     count: u64,
     steady_p2: f64,
+}
+
+impl Level {
+    /// One grid sample `p2` (fast weighting factor `ff`); a window of at least `window`
+    /// samples closes when a new mesh period starts.
+    #[inline]
+    pub fn add(&mut self, p2: f64, ff: f64, new_period: bool, window: u64) {
+        self.p2_fast += ff * (p2 - self.p2_fast);
+        self.sum_p2 += p2;
+        self.count += 1;
+        if new_period && self.count >= window {
+            self.steady_p2 = self.sum_p2 / self.count as f64;
+            self.sum_p2 = 0.0;
+            self.count = 0;
+        }
+    }
+
+    pub fn fast_db(&self) -> f64 {
+        level(self.p2_fast)
+    }
+
+    pub fn steady_db(&self) -> f64 {
+        level(self.steady_p2)
+    }
+
+    pub fn write(&self, w: &mut Writer) {
+        w.f64(self.p2_fast);
+        w.f64(self.sum_p2);
+        w.u64(self.count);
+        w.f64(self.steady_p2);
+    }
+
+    pub fn read(&mut self, rd: &mut Reader<'_>) -> Result<(), String> {
+        self.p2_fast = rd.f64()?;
+        self.sum_p2 = rd.f64()?;
+        self.count = rd.u64()?;
+        self.steady_p2 = rd.f64()?;
+        Ok(())
+    }
+
+    /// Finite and non-negative.
+    pub fn is_valid(&self) -> bool {
+        [self.p2_fast, self.sum_p2, self.steady_p2]
+            .iter()
+            .all(|v| v.is_finite() && *v >= 0.0)
+    }
+}
+
+/// Counts whole mesh periods on a grid: `tick` is true when the phase (in periods) passes the
+/// next whole period (or falls below the last one when the speed is negative).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PeriodClock {
+    pub next_period: f64,
+}
+
+impl PeriodClock {
+    pub fn new(period: f64) -> PeriodClock {
+        PeriodClock {
+            next_period: period.floor() + 1.0,
+        }
+    }
+
+    #[inline]
+    pub fn tick(&mut self, period: f64) -> bool {
+        let new = period >= self.next_period || period < self.next_period - 1.0;
+        if new {
+            self.next_period = period.floor() + 1.0;
+        }
+        new
+    }
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -135,10 +212,7 @@ impl Acoustics {
                             lag,
                             back,
                             weights: lagrange(back as f64 - d),
-                            p2_fast: 0.0,
-                            sum_p2: 0.0,
-                            count: 0,
-                            steady_p2: 0.0,
+                            level: Level::default(),
                         }
                     })
                     .collect::<Vec<_>>(),
@@ -192,10 +266,7 @@ impl Acoustics {
         self.period_last = period;
         self.period_grid = period;
         for r in &mut self.receivers {
-            r.p2_fast = 0.0;
-            r.sum_p2 = 0.0;
-            r.count = 0;
-            r.steady_p2 = 0.0;
+            r.level = Level::default();
         }
         self.erp_fast = 0.0;
         self.erp_sum = 0.0;
@@ -291,7 +362,9 @@ impl Acoustics {
         // This runs at 400 kHz of simulated time: the loop keeps its state in locals.
         let (grid0, cap) = (self.t0, self.ring.len());
         let (mut head, mut written) = (self.head, self.written);
-        let mut next_period = self.next_period;
+        let mut clock = PeriodClock {
+            next_period: self.next_period,
+        };
         let ff = self.fast_factor;
         let (erp0, erp1) = (e0.erp, e1.erp);
         let (mut erp_fast, mut erp_sum, mut erp_steady) =
@@ -317,36 +390,26 @@ impl Acoustics {
             written += 1;
             // Whole mesh periods counted up (or down when the speed is negative).
             let period = p0 + th * (period1 - p0);
-            let new_period = period >= next_period || period < next_period - 1.0;
-            if new_period {
-                next_period = period.floor() + 1.0;
-            }
+            let new_period = clock.tick(period);
             let erp = erp0 + th * (erp1 - erp0);
             erp_fast += ff * (erp - erp_fast);
             erp_sum += erp;
             // The receivers share one window count (the first's).
             if let Some(r) = self.receivers.first() {
-                if new_period && r.count + 1 >= WINDOW_SAMPLES {
-                    erp_steady = erp_sum / (r.count + 1) as f64;
+                if new_period && r.level.count + 1 >= WINDOW_SAMPLES {
+                    erp_steady = erp_sum / (r.level.count + 1) as f64;
                     erp_sum = 0.0;
                 }
             }
             for r in self.receivers.iter_mut() {
                 let p = delayed(ring, head, written, r) * r.inv_r;
-                r.p2_fast += ff * (p * p - r.p2_fast);
-                r.sum_p2 += p * p;
-                r.count += 1;
-                if new_period && r.count >= WINDOW_SAMPLES {
-                    r.steady_p2 = r.sum_p2 / r.count as f64;
-                    r.sum_p2 = 0.0;
-                    r.count = 0;
-                }
+                r.level.add(p * p, ff, new_period, WINDOW_SAMPLES);
             }
             self.period_grid = period;
         }
         self.head = head;
         self.written = written;
-        self.next_period = next_period;
+        self.next_period = clock.next_period;
         self.erp_fast = erp_fast;
         self.erp_sum = erp_sum;
         self.erp_steady = erp_steady;
@@ -373,11 +436,11 @@ impl Acoustics {
     }
 
     pub fn spl_fast(&self, k: usize) -> f64 {
-        level(self.receivers[k].p2_fast)
+        self.receivers[k].level.fast_db()
     }
 
     pub fn spl_steady(&self, k: usize) -> f64 {
-        level(self.receivers[k].steady_p2)
+        self.receivers[k].level.steady_db()
     }
 
     /// The patches' ERP level, dB re 1 pW: fast weighting (0.125 s) and the mean over the
@@ -404,10 +467,7 @@ impl Acoustics {
         w.f64(self.period_last);
         w.f64(self.period_grid);
         for r in &self.receivers {
-            w.f64(r.p2_fast);
-            w.f64(r.sum_p2);
-            w.u64(r.count);
-            w.f64(r.steady_p2);
+            r.level.write(w);
         }
         w.f64(self.seg.erp);
         w.f64(e.erp);
@@ -443,10 +503,7 @@ impl Acoustics {
             (self.written.max(1) - 1).checked_rem(cap).unwrap_or(0) as usize
         };
         for r in &mut self.receivers {
-            r.p2_fast = rd.f64()?;
-            r.sum_p2 = rd.f64()?;
-            r.count = rd.u64()?;
-            r.steady_p2 = rd.f64()?;
+            r.level.read(rd)?;
         }
         self.seg.erp = rd.f64()?;
         e.erp = rd.f64()?;
@@ -478,7 +535,7 @@ impl Acoustics {
         let levels = self
             .receivers
             .iter()
-            .flat_map(|r| [r.p2_fast, r.sum_p2, r.steady_p2])
+            .flat_map(|r| [r.level.p2_fast, r.level.sum_p2, r.level.steady_p2])
             .chain([self.erp_fast, self.erp_sum, self.erp_steady, self.seg.erp]);
         let finite = values.iter().chain(&self.ring).all(|v| v.is_finite())
             && levels.clone().all(|v| v.is_finite() && v >= 0.0);
@@ -506,7 +563,7 @@ impl Acoustics {
         } else {
             grid(self.written - 1) <= t && grid(self.written) > t
         };
-        if !on_grid || self.receivers.iter().any(|r| r.count > self.written) {
+        if !on_grid || self.receivers.iter().any(|r| r.level.count > self.written) {
             return Err(format!(
                 "{} acoustic samples since {} s do not end at the state's time {t} s",
                 self.written, self.t0

@@ -5,7 +5,8 @@
 //! functions of the contact boundaries, energy; each mesh's excitation through the one
 //! interface of [`crate::excitation::Excitation`]; it is an [`crate::ode::OdeSystem`], so the
 //! adaptive steppers of [`crate::ode`] with their root location integrate it), [`acoustic`] the
-//! delayed receiver pressure and levels, [`state_io`] the serialized state. [`Simulator`] is the
+//! delayed receiver pressure and levels, [`atv_fir`] the receivers of imported acoustic transfer
+//! vectors (their causal FIR), [`state_io`] the serialized state. [`Simulator`] is the
 //! driver: it steps to a stop time, never across a contact change, and keeps every buffer it
 //! needs from `new()` on, so `advance_to` allocates nothing.
 //!
@@ -17,6 +18,7 @@
 //! exactly.
 
 pub mod acoustic;
+pub mod atv_fir;
 pub mod basis;
 pub mod state_io;
 pub mod stepped;
@@ -190,6 +192,7 @@ pub struct Simulator {
     /// Energy changed by jumps of streamed inputs (te_ext, km_ext), J.
     energy_jumps: f64,
     acoustics: Acoustics,
+    atv: atv_fir::AtvReceivers,
     outputs: Vec<f64>,
     stats: Stats,
     last_event: Option<(f64, usize)>,
@@ -383,6 +386,29 @@ impl Simulator {
                     "receiver level over the latest window of whole mesh periods",
                 ));
             }
+            for tv in &a.transfer_vectors {
+                let name = &tv.name;
+                v.push(real(
+                    &format!("{name}_p"),
+                    "Pa",
+                    &format!("pressure at receiver {name} from its transfer vectors (causal FIR)"),
+                ));
+                v.push(real(
+                    &format!("{name}_spl_fast"),
+                    "dB",
+                    "transfer-vector receiver level, exponential fast weighting (0.125 s)",
+                ));
+                v.push(real(
+                    &format!("{name}_spl_steady"),
+                    "dB",
+                    "transfer-vector receiver level over the latest window of whole mesh periods",
+                ));
+                v.push(real(
+                    &format!("{name}_fir_error"),
+                    "1",
+                    "root of the kernel energy the causal FIR drops (before t = 0 and after its last tap) over the whole",
+                ));
+            }
             if !a.patches.is_empty() {
                 v.push(real(
                     "ac_erp",
@@ -507,6 +533,7 @@ impl Simulator {
                 })?;
             sys = sys.in_basis(std::sync::Arc::new(basis));
         }
+        let atv = Self::atv_receivers(model, &sys)?;
         let len = sys.layout.len;
         let nroots = sys.roots.len();
         let nmodes = sys.mode.len();
@@ -546,6 +573,7 @@ impl Simulator {
             e0: 0.0,
             energy_jumps: 0.0,
             acoustics: Acoustics::new(model, sys.basis.as_deref()),
+            atv,
             outputs: vec![0.0; Self::output_specs(model).len()],
             stats: Stats::default(),
             last_event: None,
@@ -580,6 +608,23 @@ impl Simulator {
         self.begin();
     }
 
+    /// The FIRs of the model's loaded transfer vectors.
+    fn atv_receivers(model: &Model, sys: &System) -> Result<atv_fir::AtvReceivers, SimError> {
+        let tables: Vec<(&str, &crate::analysis::atv::Table)> = model
+            .spec()
+            .acoustics
+            .iter()
+            .flat_map(|a| &a.transfer_vectors)
+            .filter_map(|tv| tv.table.as_ref().map(|t| (tv.name.as_str(), t)))
+            .collect();
+        let patches = sys.patches.as_ref().map_or(0, |p| p.count());
+        atv_fir::AtvReceivers::new(&tables, patches).map_err(|reason| SimError {
+            time: 0.0,
+            kind: SimErrorKind::Model,
+            reason,
+        })
+    }
+
     /// Take the current `(t, y)` as the start: modes, energy reference, acoustics.
     fn begin(&mut self) {
         let acc = self.sys.layout.acc;
@@ -593,6 +638,9 @@ impl Simulator {
         let e = self.emit(&self.y, &self.solver.stepper.f0()[n..2 * n]);
         let period = self.period(self.t, &self.y);
         self.acoustics.restart(self.t, e, period);
+        let f = &self.solver.stepper.f0()[n..2 * n];
+        let patches = self.sys.patches.as_ref();
+        self.atv.restart(self.t, patches, &self.y, f, period);
         self.fill_outputs();
     }
 
@@ -633,6 +681,11 @@ impl Simulator {
     /// The reduced basis of a run in modal coordinates (`modal_cutoff > 0`).
     pub fn basis(&self) -> Option<&basis::Basis> {
         self.sys.basis.as_deref()
+    }
+
+    /// The receivers of the model's acoustic transfer vectors (their FIRs).
+    pub fn transfer_receivers(&self) -> &atv_fir::AtvReceivers {
+        &self.atv
     }
 
     pub fn time(&self) -> f64 {
@@ -1107,6 +1160,14 @@ impl Simulator {
             }
             let period = self.period(ti, &self.y_ev);
             self.acoustics.advance(ti, e, period);
+            if self.atv.receivers() > 0 {
+                // The patches' accelerations at the node (the propagator gives the radiators'
+                // source only).
+                self.sys.rhs(ti, &self.y_ev, &mut self.f_ev);
+                let patches = self.sys.patches.as_ref();
+                let a = &self.f_ev[n..2 * n];
+                self.atv.advance(ti, patches, &self.y_ev, a, period);
+            }
         }
         ex.prop.apply(exponential::Q, &ex.w_z, &mut self.y_ev);
         self.expo = Some(ex);
@@ -1118,9 +1179,18 @@ impl Simulator {
         self.pin_theta();
         self.stats.steps += 1;
         self.sys.rhs(t1, &self.y, self.solver.stepper.f0_mut());
-        let e = self.emit(&self.y, &self.solver.stepper.f0()[n..2 * n]);
+        self.hear_step_end();
+    }
+
+    /// The receivers take the step end `(t, y)` with the accelerations of `f0`.
+    fn hear_step_end(&mut self) {
+        let n = self.sys.n();
+        let f = &self.solver.stepper.f0()[n..2 * n];
+        let e = self.emit(&self.y, f);
         let period = self.period(self.t, &self.y);
         self.acoustics.advance(self.t, e, period);
+        let patches = self.sys.patches.as_ref();
+        self.atv.advance(self.t, patches, &self.y, f, period);
     }
 
     /// One attempted step towards `t_end` (accepted, rejected, or cut at an event).
@@ -1141,10 +1211,7 @@ impl Simulator {
                 self.y.copy_from_slice(self.solver.y_new());
                 self.t = t;
                 self.pin_theta();
-                let n = self.sys.n();
-                let e = self.emit(&self.y, &self.solver.stepper.f0()[n..2 * n]);
-                let period = self.period(self.t, &self.y);
-                self.acoustics.advance(self.t, e, period);
+                self.hear_step_end();
             }
         }
         Ok(())
@@ -1160,6 +1227,9 @@ impl Simulator {
         let left = self.emit(&self.y_ev, &self.f_ev[n..2 * n]);
         let period = self.period(t_ev, &self.y_ev);
         self.acoustics.advance(t_ev, left, period);
+        let patches = self.sys.patches.as_ref();
+        self.atv
+            .advance(t_ev, patches, &self.y_ev, &self.f_ev[n..2 * n], period);
         let no_progress = 1e-15 * self.t.abs().max(1.0) + 1e-9 * self.options.max_step.min(1e-3);
         let stalled = t_ev - self.t <= no_progress;
         if stalled {
@@ -1193,8 +1263,10 @@ impl Simulator {
             }
         }
         self.refresh();
-        let a = self.emit(&self.y, &self.solver.stepper.f0()[n..2 * n]).a;
+        let f = &self.solver.stepper.f0()[n..2 * n];
+        let a = self.emit(&self.y, f).a;
         self.acoustics.jump(a);
+        self.atv.jump(self.sys.patches.as_ref(), &self.y, f);
         Ok(())
     }
 
@@ -1254,6 +1326,12 @@ impl Simulator {
             push(self.acoustics.pressure(r, t));
             push(self.acoustics.spl_fast(r));
             push(self.acoustics.spl_steady(r));
+        }
+        for r in 0..self.atv.receivers() {
+            push(self.atv.pressure(r, t));
+            push(self.atv.spl_fast(r));
+            push(self.atv.spl_steady(r));
+            push(self.atv.fir_error(r));
         }
         if let Some(patches) = &self.sys.patches {
             push(patches.power(&y[n..2 * n]));
@@ -1416,7 +1494,8 @@ impl Simulator {
         {
             return Err("an energy, angle anchor or residual field is not finite".into());
         }
-        self.acoustics.check_restored(self.t)
+        self.acoustics.check_restored(self.t)?;
+        self.atv.check_restored(self.t)
     }
 
     /// The field list of the state after the header: one list for writing and reading.
@@ -1468,13 +1547,17 @@ impl Simulator {
                 e.prop.set_step_length(h);
             }
         }
-        let acoustics = &mut self.acoustics;
+        let (acoustics, atv) = (&mut self.acoustics, &mut self.atv);
         v.part(&mut |p| match p {
             codec::Part::Write(w) => {
                 acoustics.write(w);
+                atv.write(w);
                 Ok(())
             }
-            codec::Part::Read(r) => acoustics.read(r),
+            codec::Part::Read(r) => {
+                acoustics.read(r)?;
+                atv.read(r)
+            }
         })
     }
 

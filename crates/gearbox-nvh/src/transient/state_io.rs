@@ -6,7 +6,7 @@ use crate::codec::{self as c, Codec};
 pub use crate::codec::{Reader, Writer};
 
 pub const MAGIC: &[u8; 4] = b"GNVH";
-pub const VERSION: u16 = 9;
+pub const VERSION: u16 = 10;
 
 impl Writer {
     pub fn f64(&mut self, mut v: f64) {

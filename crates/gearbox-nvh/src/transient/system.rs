@@ -219,6 +219,25 @@ impl Patches {
         Some(Patches { patches })
     }
 
+    /// Per patch the normal displacement, velocity and acceleration of the state `y` with
+    /// accelerations `a` (`out` holds one entry per patch). Allocates nothing.
+    pub fn kinematics(&self, y: &[f64], a: &[f64], out: &mut [[f64; 3]]) {
+        let n = a.len();
+        for ((_, terms), o) in self.patches.iter().zip(out) {
+            *o = [0.0; 3];
+            for &(i, f) in terms {
+                o[0] += f * y[i];
+                o[1] += f * y[n + i];
+                o[2] += f * a[i];
+            }
+        }
+    }
+
+    /// The number of patches (a model has patches or no `Patches`).
+    pub fn count(&self) -> usize {
+        self.patches.len()
+    }
+
     /// Instantaneous `rho c sum A v_n^2` for the velocities `v`. Allocates nothing.
     pub fn power(&self, v: &[f64]) -> f64 {
         self.patches
