@@ -792,7 +792,17 @@ impl Slave for Instance {
     }
 
     fn get_real(&mut self, vr: &[u32], out: &mut [f64]) -> FmiResult {
+        // The common case, outputs of a running simulation: straight from its output vector
+        // (a master reading thousands of outputs after every step spends its time here).
+        let running = !self.d.dirty;
         for (k, &r) in vr.iter().enumerate() {
+            let i = (r as usize).wrapping_sub(1);
+            if let (true, Some(&(VarType::Real, Binding::Output(j)))) =
+                (running, self.dispatch.get(i))
+            {
+                out[k] = self.d.sim.outputs()[j];
+                continue;
+            }
             let i = self.var(r, VarType::Real)?;
             out[k] = self.value(i)?;
         }
