@@ -64,7 +64,97 @@ pub struct LicenseEntry {
 }
 
 /// Write the FMU to `out`.
+/// The FMI 2.0 Co-Simulation functions a shipped library must export (those every master calls).
+pub const REQUIRED_EXPORTS: [&str; 14] = [
+    "fmi2GetTypesPlatform",
+    "fmi2GetVersion",
+    "fmi2Instantiate",
+    "fmi2FreeInstance",
+    "fmi2SetupExperiment",
+    "fmi2EnterInitializationMode",
+    "fmi2ExitInitializationMode",
+    "fmi2Terminate",
+    "fmi2Reset",
+    "fmi2GetReal",
+    "fmi2SetReal",
+    "fmi2DoStep",
+    "fmi2GetFMUstate",
+    "fmi2SetFMUstate",
+];
+
+/// The largest library file read, bytes.
+const MAX_LIBRARY_BYTES: u64 = 512 << 20;
+
+/// What [`check_library`] found: the newest glibc symbol version the library needs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LibraryCheck {
+    pub glibc: Option<(u32, u32)>,
+}
+
+/// The library at `path` must be an ELF shared object that exports [`REQUIRED_EXPORTS`];
+/// otherwise an error naming the file and what is wrong. Read, never loaded.
+pub fn check_library(path: &Path) -> Result<LibraryCheck, String> {
+    let name = path.display();
+    let len = std::fs::metadata(path)
+        .map_err(|e| format!("cannot read the FMU library {name}: {e}"))?
+        .len();
+    if len > MAX_LIBRARY_BYTES {
+        return Err(format!(
+            "the FMU library {name} has {len} bytes, more than {} MiB: not a build of this crate",
+            MAX_LIBRARY_BYTES >> 20
+        ));
+    }
+    let data =
+        std::fs::read(path).map_err(|e| format!("cannot read the FMU library {name}: {e}"))?;
+    use object::{Object, ObjectKind};
+    let file = object::File::parse(&*data)
+        .map_err(|e| format!("the FMU library {name} is not an ELF shared object ({e})"))?;
+    if file.format() != object::BinaryFormat::Elf || file.kind() != ObjectKind::Dynamic {
+        return Err(format!(
+            "the FMU library {name} is not an ELF shared object (a {:?} {:?} file)",
+            file.format(),
+            file.kind()
+        ));
+    }
+    let exports = file
+        .exports()
+        .map_err(|e| format!("the FMU library {name}: its exports cannot be read ({e})"))?;
+    let names: std::collections::HashSet<&[u8]> = exports.iter().map(|e| e.name()).collect();
+    let missing: Vec<&str> = REQUIRED_EXPORTS
+        .iter()
+        .copied()
+        .filter(|f| !names.contains(f.as_bytes()))
+        .collect();
+    if !missing.is_empty() {
+        return Err(format!(
+            "the FMU library {name} does not export the FMI 2.0 functions {} (it is not libgearbox_nvh_fmu.so)",
+            missing.join(", ")
+        ));
+    }
+    Ok(LibraryCheck {
+        glibc: required_glibc(&data),
+    })
+}
+
+/// The newest `GLIBC_2.N` symbol version named in the library (its version requirements).
+fn required_glibc(data: &[u8]) -> Option<(u32, u32)> {
+    const TAG: &[u8] = b"GLIBC_2.";
+    data.windows(TAG.len())
+        .enumerate()
+        .filter(|(_, w)| *w == TAG)
+        .filter_map(|(i, _)| {
+            let digits: String = data[i + TAG.len()..]
+                .iter()
+                .take_while(|b| b.is_ascii_digit())
+                .map(|&b| b as char)
+                .collect();
+            digits.parse().ok().map(|minor| (2, minor))
+        })
+        .max()
+}
+
 pub fn write_fmu(c: &FmuContents, out: &Path) -> Result<(), String> {
+    check_library(c.library)?;
     let reparsed =
         Model::from_json_in(c.model_json, "model file", c.model_dir).map_err(|e| e.to_string())?;
     if &reparsed != c.model {

@@ -550,3 +550,140 @@ fn a_closed_stdout_ends_quietly() {
     assert!(!stderr.contains("panicked"), "{stderr}");
     assert!(out.status.success(), "{:?} {stderr}", out.status);
 }
+
+/// Negative numbers are values, not options: `--speed -3000` reaches the model's own check
+/// (a clear refusal, exit 1) instead of clap's "unexpected argument" (exit 2); a ramp's end
+/// speed is checked like its start.
+#[test]
+fn negative_values_are_read_and_refused_by_the_model() {
+    for args in [
+        vec!["--speed", "-3000"],
+        vec!["--ramp", "1000:-6000:1"],
+        vec!["--ramp", "-1000:6000:1"],
+    ] {
+        let run = tool()
+            .arg("simulate")
+            .args(&args)
+            .args(["--t-end", "0.001"])
+            .run();
+        let err = cli::stderr(&run);
+        assert_eq!(run.status.code(), Some(1), "{args:?}: {err}");
+        assert!(
+            err.contains("operating.speed_rpm: must not be negative"),
+            "{args:?}: {err}"
+        );
+    }
+    let run = tool()
+        .args(["simulate", "--ramp", "1000:-6000:1", "--t-end", "0.001"])
+        .run();
+    assert!(cli::stderr(&run).contains("--ramp 1000:-6000:1, its end speed"));
+    // A negative value that is fine stays fine (a load torque braking the gear).
+    let run = tool()
+        .args(["sweep", "--from", "-100", "--to", "6000"])
+        .run();
+    assert_eq!(run.status.code(), Some(1));
+    assert!(!cli::stderr(&run).contains("unexpected argument"));
+}
+
+/// `benchmark` takes its model positionally like every other command (or as `--model`, not
+/// both).
+#[test]
+fn benchmark_takes_the_model_positionally() {
+    let missing = scratch("bench_positional").join("nowhere.json");
+    let run = tool().arg("benchmark").arg(&missing).run();
+    assert_eq!(run.status.code(), Some(1));
+    assert!(
+        cli::stderr(&run).contains("nowhere.json"),
+        "{}",
+        cli::stderr(&run)
+    );
+    let run = tool()
+        .arg("benchmark")
+        .arg(&missing)
+        .arg("--model")
+        .arg(&missing)
+        .run();
+    assert_eq!(run.status.code(), Some(2));
+    assert!(cli::stderr(&run).contains("cannot be used with"));
+}
+
+/// A reader that closes the pipe early (`gearbox-nvh sweep | head -1`) ends the program
+/// quietly with success, not with a panic: here the pipe is closed before the first line.
+#[test]
+fn a_pipe_closed_before_the_first_line_ends_quietly() {
+    for command in ["sweep", "modes", "static"] {
+        let mut child = tool()
+            .args(
+                [command, "--points", "50"]
+                    .iter()
+                    .take(if command == "sweep" { 3 } else { 1 }),
+            )
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take());
+        let out = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(0), "{command}: {err}");
+        assert!(!err.contains("panicked"), "{command}: {err}");
+    }
+}
+
+/// `package --library` ships only an ELF shared object that exports the FMI 2.0 functions:
+/// a text file, an executable and a shared library without them are refused, naming the file
+/// and the reason, and no FMU is written. The library of this machine's build needs its newer
+/// glibc, and package says so.
+#[test]
+fn package_refuses_a_library_that_is_not_an_fmu_binary() {
+    let dir = scratch("package_library");
+    let text = dir.join("notes.so");
+    std::fs::write(&text, "root:x:0:0:root:/root:/bin/bash\n").unwrap();
+    // An executable (a position-independent one is an ELF shared object too, without the FMI
+    // functions) and a shared library without them.
+    let exe = PathBuf::from(env!("CARGO_BIN_EXE_gearbox-nvh"));
+    let libc = [
+        "/lib/x86_64-linux-gnu/libm.so.6",
+        "/usr/lib/x86_64-linux-gnu/libm.so.6",
+    ]
+    .iter()
+    .map(PathBuf::from)
+    .find(|p| p.exists());
+    let mut cases = vec![
+        (text.clone(), "is not an ELF shared object"),
+        (exe, "does not export the FMI 2.0 functions fmi2GetTypesPlatform"),
+    ];
+    if let Some(l) = libc {
+        cases.push((
+            l,
+            "does not export the FMI 2.0 functions fmi2GetTypesPlatform",
+        ));
+    }
+    for (library, reason) in cases {
+        let out = dir.join("refused.fmu");
+        let run = tool()
+            .args(["package", "--no-licenses", "-o"])
+            .arg(&out)
+            .arg("--library")
+            .arg(&library)
+            .run();
+        let err = cli::stderr(&run);
+        assert_eq!(run.status.code(), Some(1), "{}: {err}", library.display());
+        assert!(
+            err.contains(&library.display().to_string()) && err.contains(reason),
+            "{err}"
+        );
+        assert!(!out.exists());
+    }
+    let lib = test_support::fmi::library_path();
+    let check = gearbox_nvh_cli::package::check_library(&lib).unwrap();
+    let run = tool()
+        .args(["package", "--no-licenses", "-o"])
+        .arg(dir.join("ok.fmu"))
+        .arg("--library")
+        .arg(&lib)
+        .run_ok();
+    let note = cli::stderr(&run).contains("for the portable FMU")
+        || cli::stderr(&run).contains("For the portable FMU");
+    assert_eq!(note, check.glibc.is_some_and(|(_, minor)| minor > 17));
+}

@@ -64,6 +64,34 @@ fn default_model_at_3000_rpm_gives_the_benchmark_panel_amplitude() {
     assert!(std::fs::metadata(dir.join("run.csv.manifest.json")).is_ok());
     let stdout = cli::stdout(&out);
     assert!(stdout.contains("hsg_panel_u = 1.391"), "{stdout}");
+    // Settled after 0.35 s, and the level window has heard the run.
+    assert!(
+        stdout.contains("steady amplitude at 1x GMF over the last 0.0700 s: hsg_panel_u")
+            && !stdout.contains("not settled")
+            && stdout.contains("receiver level over whole mesh periods: 71.9"),
+        "{stdout}"
+    );
+}
+
+/// A run shorter than the level window reports no level (not the -100 dB floor as a result),
+/// and amplitudes that still change are not called steady.
+#[test]
+fn a_short_run_reports_no_level_and_no_steady_amplitude() {
+    let out = bin()
+        .args(["simulate", "--speed", "3000", "--t-end", "0.01"])
+        .run_ok();
+    let stdout = cli::stdout(&out);
+    assert!(!stdout.contains("-100"), "{stdout}");
+    assert!(
+        stdout.contains("receiver level over whole mesh periods: not reported (the run ends at 0.01 s; the level needs 0.0429 s"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("not settled") && !stdout.contains("steady amplitude"),
+        "{stdout}"
+    );
+    // The progress bar is for terminals: piped, stderr stays empty.
+    assert_eq!(cli::stderr(&out), "");
 }
 
 #[test]

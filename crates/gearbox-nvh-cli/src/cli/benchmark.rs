@@ -1,4 +1,4 @@
-//! `gearbox-nvh benchmark [--json PATH]`
+//! `gearbox-nvh benchmark [MODEL.json] [--json PATH]`
 
 use super::manifest::{write_manifest, RunRecord};
 use super::{load_model, write_file};
@@ -10,16 +10,20 @@ use std::path::PathBuf;
 
 #[derive(Args)]
 pub struct BenchmarkArgs {
+    /// A variant of the benchmark model file (default: the built-in benchmark); positional like
+    /// every other command's model, or as `--model`.
+    #[arg(value_name = "MODEL.json")]
+    pub model_file: Option<PathBuf>,
     /// Also write the rows as JSON (with a manifest beside it).
     #[arg(long, value_name = "PATH")]
     pub json: Option<PathBuf>,
-    /// A variant of the benchmark model file (default: the built-in benchmark).
-    #[arg(long, value_name = "MODEL.json")]
+    /// The same as the positional model.
+    #[arg(long, value_name = "MODEL.json", conflicts_with = "model_file")]
     pub model: Option<PathBuf>,
 }
 
 pub fn run(a: &BenchmarkArgs) -> Result<(), String> {
-    let loaded = load_model(a.model.as_deref())?;
+    let loaded = load_model(a.model_file.as_deref().or(a.model.as_deref()))?;
     let bar = ProgressBar::new(MONTE_CARLO_SAMPLES as u64).with_message("Monte Carlo");
     let rows =
         benchmark::run(&loaded.model, |n| bar.set_position(n as u64)).map_err(|e| e.to_string())?;

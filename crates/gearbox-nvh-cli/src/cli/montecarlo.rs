@@ -26,7 +26,7 @@ pub struct MonteCarloArgs {
     #[arg(long, default_value_t = 2026)]
     pub seed: u64,
     /// Pinion speed of the operating point, rpm.
-    #[arg(long, default_value_t = 3000.0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 3000.0)]
     pub rpm: f64,
     #[arg(long, default_value_t = 1)]
     pub order: u32,

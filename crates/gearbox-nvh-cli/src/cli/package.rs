@@ -46,31 +46,56 @@ pub struct PackageArgs {
 
 /// The newest `libgearbox_nvh_fmu.so` next to the executable, in its `deps/` directory (`cargo build`
 /// refreshes the first, `cargo test` only the second) or in the cargo-zigbuild output
-/// `target/x86_64-unknown-linux-gnu/release/` (the glibc-2.17 build).
+/// `target/x86_64-unknown-linux-gnu/release/` (the glibc-2.17 build); for an installed
+/// executable (`cargo install --path`, in `~/.cargo/bin`), the same places in the source tree
+/// it was built from.
 fn default_library() -> Result<PathBuf, String> {
     let exe = std::env::current_exe().map_err(|e| format!("cannot locate the executable: {e}"))?;
     let dir = exe.parent().ok_or("executable has no directory")?;
+    let tree = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../target/release"));
     // target/x86_64-unknown-linux-gnu/release/: the glibc-2.17 build of ci/build-fmu.sh
-    let zig = dir.parent().map(|t| {
-        t.join("x86_64-unknown-linux-gnu")
-            .join("release")
-            .join(LIBRARY_FILE)
-    });
-    let newest = [
-        Some(dir.join(LIBRARY_FILE)),
-        Some(dir.join("deps").join(LIBRARY_FILE)),
-        zig,
-    ]
-    .into_iter()
-    .flatten()
-    .filter_map(|p| Some((std::fs::metadata(&p).ok()?.modified().ok()?, p)))
-    .max_by_key(|(t, _)| *t);
+    let zig = |release: &Path| {
+        release.parent().map(|t| {
+            t.join("x86_64-unknown-linux-gnu")
+                .join("release")
+                .join(LIBRARY_FILE)
+        })
+    };
+    let newest = [dir, tree]
+        .into_iter()
+        .flat_map(|d| {
+            [
+                Some(d.join(LIBRARY_FILE)),
+                Some(d.join("deps").join(LIBRARY_FILE)),
+                zig(d),
+            ]
+        })
+        .flatten()
+        .filter_map(|p| Some((std::fs::metadata(&p).ok()?.modified().ok()?, p)))
+        .max_by_key(|(t, _)| *t);
     match newest {
         Some((_, p)) => Ok(p),
         None => Err(format!(
-            "{LIBRARY_FILE} not found next to {} (build it with `cargo build --release`, or pass --library)",
-            exe.display()
+            "{LIBRARY_FILE} not found next to {} nor in {} (build it with `cargo build --release -p gearbox-nvh-fmu`, or the portable one with `bash ci/build-fmu.sh`, or pass --library)",
+            exe.display(),
+            tree.display()
         )),
+    }
+}
+
+/// The portable FMU needs glibc 2.17 at most; a library built against this machine's newer glibc
+/// will not load on older Linux masters: say so, and how to build the portable one.
+fn portability_note(library: &Path) {
+    if let Ok(crate::package::LibraryCheck {
+        glibc: Some((2, minor)),
+    }) = crate::package::check_library(library)
+    {
+        if minor > 17 {
+            eprintln!(
+                "note: {} needs glibc 2.{minor}: the FMU loads only on Linux with glibc 2.{minor} or newer. For the portable FMU (glibc 2.17) build the library with `bash ci/build-fmu.sh` (cargo-zigbuild) and package that one.",
+                library.display()
+            );
+        }
     }
 }
 
@@ -130,5 +155,6 @@ pub fn run(a: &PackageArgs) -> Result<(), String> {
         loaded.source,
         library.display()
     );
+    portability_note(&library);
     Ok(())
 }

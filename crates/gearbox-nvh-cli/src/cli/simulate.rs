@@ -29,40 +29,40 @@ pub struct SimulateArgs {
     /// Model file (default: the built-in benchmark).
     pub model: Option<PathBuf>,
     /// Pinion speed, rpm (speed-driven: the constant input; torque-driven: the initial speed).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub speed: Option<f64>,
     /// Run-up or run-down `FROM:TO:SECONDS` (rpm, rpm, s), linear in time, then constant.
-    #[arg(long, value_name = "FROM:TO:SECONDS")]
+    #[arg(long, value_name = "FROM:TO:SECONDS", allow_hyphen_values = true)]
     pub ramp: Option<String>,
     /// End time, s.
-    #[arg(long, default_value_t = 0.5)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.5)]
     pub t_end: f64,
     /// Output interval, s.
-    #[arg(long, default_value_t = 1e-5)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 1e-5)]
     pub dt_out: f64,
     /// Static mesh force F0, N.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub mesh_load: Option<f64>,
     /// Driving torque on the pinion, N m (torque-driven models).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub drive_torque: Option<f64>,
     /// Load torque on the gear, N m (torque-driven models).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub load_torque: Option<f64>,
     /// Integration method (default: the model file's `solver.method`).
     #[arg(long, value_enum)]
     pub method: Option<MethodArg>,
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub rtol: Option<f64>,
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub atol: Option<f64>,
     /// Largest internal step, s.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub max_step: Option<f64>,
     /// Integrate in modal coordinates: the modes below this frequency, Hz, and the static
     /// corrections of every loaded direction (0: the model's own coordinates; default: the
     /// model file's `solver.modal_cutoff`). For large superelements.
-    #[arg(long, value_name = "HZ")]
+    #[arg(long, allow_negative_numbers = true, value_name = "HZ")]
     pub modal_cutoff: Option<f64>,
     /// CSV: `time` and every output variable (with a manifest beside it).
     #[arg(long, value_name = "CSV")]
@@ -148,6 +148,15 @@ fn operating_model(
         if let Some(v) = value {
             model = model.with_parameter(name, v).map_err(|e| e.to_string())?;
         }
+    }
+    // The ramp's end speed is an operating speed too: the model's own check refuses it.
+    if let Some(r) = ramp {
+        model.with_parameter("op_speed", r.to).map_err(|e| {
+            format!(
+                "--ramp {}:{}:{}, its end speed: {e}",
+                r.from, r.to, r.seconds
+            )
+        })?;
     }
     Ok(model)
 }
@@ -255,6 +264,14 @@ pub fn run(a: &SimulateArgs) -> Result<(), String> {
     }
     let started = Instant::now();
     let rows = (a.t_end / a.dt_out).round().max(1.0) as u64;
+    // On a terminal a bar with the time to go; nothing when stderr is piped or redirected.
+    let bar = indicatif::ProgressBar::new(rows).with_style(
+        indicatif::ProgressStyle::with_template(
+            "simulating {bar:40} {percent:>3}% of {msg} s, {eta} to go",
+        )
+        .map_err(|e| e.to_string())?,
+    );
+    bar.set_message(format!("{}", a.t_end));
     let mut result: Result<(), SimError> = Ok(());
     record(&sim, &cols, &mut hist, csv.as_mut(), &specs)?;
     for k in 1..=rows {
@@ -273,7 +290,9 @@ pub fn run(a: &SimulateArgs) -> Result<(), String> {
             break;
         }
         record(&sim, &cols, &mut hist, csv.as_mut(), &specs)?;
+        bar.set_position(k);
     }
+    bar.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
     if let Some(w) = csv.as_mut() {
         w.flush()
@@ -294,14 +313,27 @@ pub fn run(a: &SimulateArgs) -> Result<(), String> {
     } else {
         Vec::new()
     };
-    for (name, amp, window) in &amplitudes {
-        println!("steady amplitude at 1x GMF over the last {window:.4} s: {name}_u = {amp:.5e}");
+    for a in &amplitudes {
+        let (name, amp, window) = (&a.coordinate, a.amplitude, a.window);
+        if a.settled() {
+            println!(
+                "steady amplitude at 1x GMF over the last {window:.4} s: {name}_u = {amp:.5e}"
+            );
+        } else {
+            println!(
+                "amplitude at 1x GMF over the last {window:.4} s: {name}_u = {amp:.5e}, not settled ({:.1} % apart between the window's halves: run longer)",
+                100.0 * a.change
+            );
+        }
     }
     if let Some(i) = find("ac_spl_steady") {
-        println!(
-            "receiver level over whole mesh periods: {:.3} dB",
-            sim.outputs()[i]
-        );
+        match level_window_closed(&model, sim.time()) {
+            Ok(()) => println!(
+                "receiver level over whole mesh periods: {:.3} dB",
+                sim.outputs()[i]
+            ),
+            Err(why) => println!("receiver level over whole mesh periods: not reported ({why})"),
+        }
     }
     let mut outputs: Vec<PathBuf> = Vec::new();
     if let Some(p) = &a.out {
@@ -325,7 +357,7 @@ pub fn run(a: &SimulateArgs) -> Result<(), String> {
                 "method": format!("{:?}", options.method), "rtol": options.rtol, "atol": options.atol,
                 "max_step": options.max_step, "modal": basis, "transfer_vectors": firs, "steps": stats.steps, "rejected_steps": stats.rejected,
                 "contact_events": stats.events, "wall_seconds": wall,
-                "steady_amplitudes": amplitudes.iter().map(|(n, a, w)| json!({"coordinate": n, "u_amplitude": a, "window_s": w})).collect::<Vec<_>>(),
+                "steady_amplitudes": amplitudes.iter().map(|a| json!({"coordinate": a.coordinate, "u_amplitude": a.amplitude, "window_s": a.window, "settled": a.settled(), "change_between_halves": a.change})).collect::<Vec<_>>(),
             }),
             seed: None,
             status: &status,
@@ -385,9 +417,47 @@ fn record(
     Ok(())
 }
 
+/// The receiver's steady level is a result once a whole window of it has heard the run: the
+/// first window closes `STEADY_WINDOW` after the start and holds the silence before the sound
+/// arrives, so a level is reported from one window past the delay on.
+fn level_window_closed(model: &gearbox_nvh::model::Model, t: f64) -> Result<(), String> {
+    use gearbox_nvh::transient::acoustic::STEADY_WINDOW;
+    let delay = model
+        .spec()
+        .acoustics
+        .as_ref()
+        .and_then(|a| a.receivers.first().map(|r| r.distance / a.sound_speed))
+        .unwrap_or(0.0);
+    let needed = delay + 2.0 * STEADY_WINDOW;
+    if t >= needed {
+        Ok(())
+    } else {
+        Err(format!(
+            "the run ends at {t} s; the level needs {needed:.4} s: the sound's delay of {delay:.4} s and two {STEADY_WINDOW} s windows of whole mesh periods"
+        ))
+    }
+}
+
+/// A coordinate's displacement amplitude at 1x GMF over the run's last window, and the
+/// relative change between the fits over the window's two halves.
+struct Amplitude {
+    coordinate: String,
+    amplitude: f64,
+    window: f64,
+    change: f64,
+}
+
+impl Amplitude {
+    /// Settled to 1 % between the window's halves.
+    fn settled(&self) -> bool {
+        self.change <= 0.01
+    }
+}
+
 /// Amplitude of each coordinate's displacement at 1x GMF, least-squares fit of
-/// `c + a cos(wt) + b sin(wt)` over the last fifth of the run (at most 0.1 s).
-fn steady_amplitudes(model: &gearbox_nvh::model::Model, h: &History) -> Vec<(String, f64, f64)> {
+/// `c + a cos(wt) + b sin(wt)` over the last fifth of the run (at most 0.1 s), and how far the
+/// fits over its two halves are apart (a run that has not settled is not "steady").
+fn steady_amplitudes(model: &gearbox_nvh::model::Model, h: &History) -> Vec<Amplitude> {
     let (Some(mesh), Some(&t_last)) = (model.spec().meshes.first(), h.time.last()) else {
         return Vec::new();
     };
@@ -403,11 +473,19 @@ fn steady_amplitudes(model: &gearbox_nvh::model::Model, h: &History) -> Vec<(Str
         .iter()
         .zip(&h.u)
         .map(|(c, u)| {
-            (
-                c.name.clone(),
-                fit_amplitude(&h.time[start..], &u[start..], omega),
+            let (t, u) = (&h.time[start..], &u[start..]);
+            let half = t.len() / 2;
+            let (a, b) = (
+                fit_amplitude(&t[..half], &u[..half], omega),
+                fit_amplitude(&t[half..], &u[half..], omega),
+            );
+            let amplitude = fit_amplitude(t, u, omega);
+            Amplitude {
+                coordinate: c.name.clone(),
+                amplitude,
                 window,
-            )
+                change: (a - b).abs() / amplitude.max(f64::MIN_POSITIVE),
+            }
         })
         .collect()
 }

@@ -16,10 +16,10 @@ pub struct SweepArgs {
     /// Model file (default: the built-in benchmark).
     pub model: Option<PathBuf>,
     /// First pinion speed, rpm.
-    #[arg(long, default_value_t = 1000.0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 1000.0)]
     pub from: f64,
     /// Last pinion speed, rpm.
-    #[arg(long, default_value_t = 6000.0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 6000.0)]
     pub to: f64,
     /// Mesh order (1 = gear-mesh frequency).
     #[arg(long, default_value_t = 1)]
@@ -41,7 +41,7 @@ pub struct SweepArgs {
     #[arg(long, value_enum, default_value_t = Method::Direct)]
     pub method: Method,
     /// Modal cut-off, Hz (default: three times the highest excitation frequency).
-    #[arg(long, value_name = "HZ")]
+    #[arg(long, allow_negative_numbers = true, value_name = "HZ")]
     pub cutoff: Option<f64>,
 }
 
