@@ -174,7 +174,9 @@ fn a_modal_sweep_of_the_superelement_model_reports_its_truncation_and_outputs() 
     );
     assert!(out.contains("maximum: 73.628 dB at 3034.1 rpm"), "{out}");
     let text = std::fs::read_to_string(&csv).unwrap();
-    assert!(text.starts_with("rpm,frequency_hz,u_m,v_m_s,a_m_s2,spl_db,erp_db,hsg_wall_u_m\n"));
+    assert!(
+        text.starts_with("rpm,frequency_hz,u_m,v_m_s,a_m_s2,spl_db,spl_dba,erp_db,hsg_wall_u_m\n")
+    );
     let m = read_json(&dir.join("sweep.csv.manifest.json"));
     assert_eq!(m["parameters"]["method"], "modal");
     assert_eq!(m["parameters"]["modal"]["modes_kept"], 4);
@@ -276,7 +278,7 @@ fn a_sweep_reports_transfer_vector_receivers_and_package_ships_their_file() {
         .split(',')
         .map(|x| x.parse().unwrap())
         .collect();
-    assert!(row[7].is_finite() && row[7] > 0.0, "{row:?}");
+    assert!(row[8].is_finite() && row[8] > 0.0, "{row:?}");
     let run = tool()
         .arg("sweep")
         .arg(&model)
@@ -651,7 +653,10 @@ fn package_refuses_a_library_that_is_not_an_fmu_binary() {
     .find(|p| p.exists());
     let mut cases = vec![
         (text.clone(), "is not an ELF shared object"),
-        (exe, "does not export the FMI 2.0 functions fmi2GetTypesPlatform"),
+        (
+            exe,
+            "does not export the FMI 2.0 functions fmi2GetTypesPlatform",
+        ),
     ];
     if let Some(l) = libc {
         cases.push((

@@ -154,3 +154,99 @@ fn exponential_method_from_the_command_line() {
         "{err}"
     );
 }
+
+/// `levels` of a steady transient's receiver pressure against the frequency domain: the order
+/// sweep's level at the same speed in dB(Z) and dB(A) (two methods: the time signal's band
+/// analysis, the harmonic response's tone plus the weighting); bad CSVs refused with the file,
+/// line or column.
+#[test]
+fn levels_of_a_run_match_the_order_sweep_in_dbz_and_dba() {
+    let dir = tmp("levels");
+    let run = dir.join("run.csv");
+    bin()
+        .args(["simulate", "--speed", "3000", "--t-end", "0.2", "--out"])
+        .arg(&run)
+        .run_ok();
+    let bands = dir.join("bands.csv");
+    let out = bin()
+        .arg("levels")
+        .arg(&run)
+        .args(["--from", "0.1", "--out"])
+        .arg(&bands)
+        .run_ok();
+    let said = cli::stdout(&out);
+    let sweep = dir.join("sweep.csv");
+    bin()
+        .args([
+            "sweep", "--from", "3000", "--to", "3020", "--points", "3", "--out",
+        ])
+        .arg(&sweep)
+        .run_ok();
+    let text = std::fs::read_to_string(&sweep).unwrap();
+    let row: Vec<f64> = text
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .map(|x| x.parse().unwrap())
+        .collect();
+    let (spl, spl_a) = (row[5], row[6]);
+    let overall = said.lines().find(|l| l.starts_with("overall:")).unwrap();
+    let nums: Vec<f64> = overall
+        .split(|c: char| !(c.is_ascii_digit() || c == '.' || c == '-'))
+        .filter_map(|x| x.parse().ok())
+        .collect();
+    println!("{overall}; sweep {spl:.3} dB, {spl_a:.3} dB(A)");
+    // The transient's receiver also hears the mesh harmonics the sweep's first order leaves
+    // out; they lie 40 dB below here.
+    assert!(
+        (nums[0] - spl).abs() < 0.01 && (nums[1] - spl_a).abs() < 0.01,
+        "{overall}"
+    );
+    let table = std::fs::read_to_string(&bands).unwrap();
+    assert!(table.starts_with("nominal_hz,exact_hz,lower_hz,upper_hz,level_db,level_dba\n"));
+    let band_1250: Vec<f64> = table
+        .lines()
+        .find(|l| l.starts_with("1250,"))
+        .unwrap()
+        .split(',')
+        .map(|x| x.parse().unwrap())
+        .collect();
+    // 1150 Hz lies in the 1250 Hz third (1122-1413 Hz).
+    assert!((band_1250[4] - spl).abs() < 0.01, "{band_1250:?}");
+    // Refusals.
+    let refused = |csv: &str, extra: &[&str], says: &[&str]| {
+        let f = dir.join("bad.csv");
+        std::fs::write(&f, csv).unwrap();
+        let run = bin().arg("levels").arg(&f).args(extra).run();
+        let err = cli::stderr(&run);
+        assert_eq!(run.status.code(), Some(1), "{err}");
+        for s in says {
+            assert!(err.contains(s), "`{s}` not in {err}");
+        }
+    };
+    let rows = |f: &dyn Fn(usize) -> String| -> String {
+        (0..100).map(|k| f(k) + "\n").collect::<String>()
+    };
+    refused(
+        &format!("time,x\n{}", rows(&|k| format!("{},0", k as f64 * 1e-4))),
+        &[],
+        &["bad.csv", "no column `ac_p`"],
+    );
+    refused(
+        &format!(
+            "time,ac_p\n{}",
+            rows(&|k| format!("{},{}", (k * k) as f64 * 1e-6, 0.1))
+        ),
+        &["--from", "0"],
+        &["bad.csv", "not uniformly sampled"],
+    );
+    refused(
+        &format!(
+            "time,ac_p\n0,1\n1e-4,x\n{}",
+            rows(&|k| format!("{},0", (k + 2) as f64 * 1e-4))
+        ),
+        &[],
+        &["bad.csv, line 3", "ac_p `x` is not a finite number"],
+    );
+}

@@ -2,6 +2,7 @@
 //! and plots.
 
 pub mod benchmark;
+pub mod levels;
 pub mod manifest;
 pub mod modes;
 pub mod montecarlo;
@@ -43,6 +44,8 @@ pub enum Command {
     Simulate(simulate::SimulateArgs),
     /// Write an FMI 2.0 Co-Simulation FMU for a model file (default: the benchmark).
     Package(package::PackageArgs),
+    /// Octave or one-third-octave band levels, dB(Z) and dB(A) of a transient CSV's pressure.
+    Levels(levels::LevelsArgs),
 }
 
 /// Run the parsed command; the error text is printed by `main`.
@@ -55,6 +58,7 @@ pub fn run(cli: Cli) -> Result<(), String> {
         Command::Montecarlo(a) => montecarlo::run(a),
         Command::Simulate(a) => simulate::run(a),
         Command::Package(a) => package::run(a),
+        Command::Levels(a) => levels::run(a),
     }
 }
 

@@ -27,7 +27,8 @@ pub struct SweepArgs {
     /// Evenly spaced speeds before peak refinement.
     #[arg(long, default_value_t = 501)]
     pub points: usize,
-    /// CSV of rpm, frequency, panel u/v/a and level, the ERP level `erp_db` (dB re 1 pW) when the
+    /// CSV of rpm, frequency, panel u/v/a and level (`spl_db` dB(Z) and `spl_dba` dB(A), re
+    /// 20 uPa), the ERP level `erp_db` (dB re 1 pW) when the
     /// model has radiating patches, then the displacement amplitude of every
     /// output point (`<point>_u`; a superelement's recovered outputs), with a manifest beside it.
     #[arg(long, value_name = "CSV")]
@@ -132,7 +133,7 @@ pub fn run(a: &SweepArgs) -> Result<(), String> {
     }
     let mut outputs = Vec::new();
     if let Some(path) = &a.out {
-        let mut csv = String::from("rpm,frequency_hz,u_m,v_m_s,a_m_s2,spl_db");
+        let mut csv = String::from("rpm,frequency_hz,u_m,v_m_s,a_m_s2,spl_db,spl_dba");
         let spec = loaded.model.spec();
         let erp = spec
             .acoustics
@@ -162,8 +163,15 @@ pub fn run(a: &SweepArgs) -> Result<(), String> {
         for p in &sw.points {
             let _ = write!(
                 csv,
-                "{},{},{},{},{},{}",
-                p.rpm, p.frequency_hz, p.u, p.v, p.a, p.spl_db
+                "{},{},{},{},{},{},{}",
+                p.rpm,
+                p.frequency_hz,
+                p.u,
+                p.v,
+                p.a,
+                p.spl_db,
+                // A pure tone: its A-weighted level is its level plus the weighting there.
+                p.spl_db + gearbox_nvh::analysis::levels::a_weighting_db(p.frequency_hz)
             );
             if erp {
                 let _ = write!(csv, ",{}", p.erp_db);

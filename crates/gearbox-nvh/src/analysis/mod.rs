@@ -4,6 +4,7 @@
 pub mod acoustics;
 pub mod atv;
 pub mod harmonic;
+pub mod levels;
 pub mod modes;
 pub mod sidebands;
 pub mod stats;
