@@ -250,3 +250,130 @@ fn levels_of_a_run_match_the_order_sweep_in_dbz_and_dba() {
         &["bad.csv, line 3", "ac_p `x` is not a finite number"],
     );
 }
+
+/// `simulate --excitation [MESH=]FILE` runs the mesh on an LTCA descriptor: the CLI's CSV is the
+/// library's run with that descriptor (to the CSV's round-trip digits), its manifest names and
+/// hashes the file, and a wrong mesh, a second descriptor for one mesh and a malformed file are
+/// refused naming them.
+#[test]
+fn simulate_runs_a_mesh_on_an_excitation_descriptor() {
+    use gearbox_nvh::excitation::{Descriptor, Excitation};
+    use gearbox_nvh::model::Model;
+    use gearbox_nvh::transient::{Simulator, SolverOptions};
+    let dir = tmp("excitation");
+    let file = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/data/spur_23x67_synthetic.json"
+    );
+    let csv = dir.join("run.csv");
+    let out = bin()
+        .args([
+            "simulate", "--speed", "3000", "--t-end", "0.01", "--dt-out", "1e-4",
+        ])
+        .arg(format!("--excitation=gr={file}"))
+        .arg("--out")
+        .arg(&csv)
+        .run_ok();
+    assert!(cli::stdout(&out).contains("mesh gr: excitation descriptor"));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let col = header.iter().position(|h| *h == "gr_dte").unwrap();
+    let last: Vec<f64> = text
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|x| x.parse().unwrap())
+        .collect();
+    let model = Model::benchmark();
+    let d = Descriptor::load(std::path::Path::new(file)).unwrap();
+    let exc = Excitation::from_descriptor(&model.spec().meshes[0], &d).unwrap();
+    let mut sim = Simulator::new(&model, &SolverOptions::from_model(&model)).unwrap();
+    sim.set_mesh_excitation(0, &exc).unwrap();
+    // The same stops as the CLI's output rows (they shape the step sequence).
+    let run = |s: &mut Simulator| {
+        for k in 1..=100 {
+            s.advance_to(k as f64 * 1e-4).unwrap();
+        }
+        s.outputs()[col - 1]
+    };
+    let analytic = run(&mut Simulator::new(&model, &SolverOptions::from_model(&model)).unwrap());
+    let lib = run(&mut sim);
+    assert_eq!(last[col], lib, "CLI {} vs library {lib}", last[col]);
+    assert!(
+        (lib - analytic).abs() > 1e-3 * analytic.abs(),
+        "the descriptor changes the run"
+    );
+    let manifest = std::fs::read_to_string(dir.join("run.csv.manifest.json")).unwrap();
+    assert!(manifest.contains("spur_23x67_synthetic.json") && manifest.contains("sha256"));
+    for (arg, says) in [
+        (
+            format!("--excitation=gear={file}"),
+            "the model has no mesh `gear` (its meshes: gr)",
+        ),
+        (
+            "--excitation=/nowhere/desc.json".to_string(),
+            "/nowhere/desc.json",
+        ),
+    ] {
+        let run = bin().args(["simulate", "--t-end", "0.001"]).arg(&arg).run();
+        let err = cli::stderr(&run);
+        assert_eq!(run.status.code(), Some(1), "{err}");
+        assert!(err.contains(says), "{err}");
+    }
+    let run = bin()
+        .args(["simulate", "--t-end", "0.001"])
+        .arg(format!("--excitation={file}"))
+        .arg(format!("--excitation=gr={file}"))
+        .run();
+    assert!(cli::stderr(&run).contains("mesh `gr` has a descriptor already"));
+}
+
+/// A ramp reports the tracked 1x GMF level against speed; on a slow ramp between the modes it
+/// is the frequency-domain order sweep's level at each speed (a second method).
+#[test]
+fn a_ramp_reports_its_order_level_against_speed() {
+    use gearbox_nvh::analysis::sweep::OrderEvaluator;
+    use gearbox_nvh::model::Model;
+    let out = bin()
+        .args([
+            "simulate",
+            "--ramp",
+            "2000:2500:0.5",
+            "--t-end",
+            "0.5",
+            "--dt-out",
+            "2e-5",
+        ])
+        .run_ok();
+    let said = cli::stdout(&out);
+    assert!(
+        said.contains("receiver level of 1x GMF against speed"),
+        "{said}"
+    );
+    let rows: Vec<(f64, f64)> = said
+        .lines()
+        .filter_map(|l| {
+            let (rpm, db) = l.trim().split_once(" rpm: ")?;
+            Some((
+                rpm.trim().parse().ok()?,
+                db.trim_end_matches(" dB").trim().parse().ok()?,
+            ))
+        })
+        .collect();
+    assert_eq!(rows.len(), 10, "{said}");
+    let model = Model::benchmark();
+    let ev = OrderEvaluator::new(&model, 1);
+    // The first spans still hold the start from the static state.
+    for &(rpm, db) in &rows[2..] {
+        let sweep = ev.response(rpm).0.spl_db;
+        assert!(
+            (db - sweep).abs() < 0.2,
+            "{rpm} rpm: ramp {db} dB, sweep {sweep} dB"
+        );
+    }
+    assert!(
+        rows.windows(2).all(|w| w[1].0 > w[0].0),
+        "speeds ascend: {rows:?}"
+    );
+}

@@ -74,7 +74,8 @@ fn band_edges_are_iec_61260s() {
     };
     let third = at(Fraction::Third, 1000.0);
     assert!(
-        (third.lower_hz - 891.250_938).abs() < 1e-5 && (third.upper_hz - 1_122.018_454).abs() < 1e-5
+        (third.lower_hz - 891.250_938).abs() < 1e-5
+            && (third.upper_hz - 1_122.018_454).abs() < 1e-5
     );
     let octave = at(Fraction::Octave, 1000.0);
     assert!(

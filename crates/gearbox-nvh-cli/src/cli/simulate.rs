@@ -64,6 +64,11 @@ pub struct SimulateArgs {
     /// model file's `solver.modal_cutoff`). For large superelements.
     #[arg(long, allow_negative_numbers = true, value_name = "HZ")]
     pub modal_cutoff: Option<f64>,
+    /// LTCA or measured excitation descriptor (JSON or CSV, docs/excitation.md) for a mesh:
+    /// `MESH=FILE`, or `FILE` for the first mesh; once per mesh. It replaces the mesh's
+    /// analytic transmission error and stiffness variation.
+    #[arg(long, value_name = "[MESH=]FILE")]
+    pub excitation: Vec<String>,
     /// CSV: `time` and every output variable (with a manifest beside it).
     #[arg(long, value_name = "CSV")]
     pub out: Option<PathBuf>,
@@ -193,6 +198,55 @@ struct Columns {
     pressure: Option<usize>,
 }
 
+/// Load each `--excitation [MESH=]FILE`, check it against its mesh and hand it to the
+/// simulator; the manifest entries (mesh, file, SHA-256).
+fn apply_excitations(
+    args: &[String],
+    model: &gearbox_nvh::model::Model,
+    sim: &mut Simulator,
+) -> Result<serde_json::Value, String> {
+    use gearbox_nvh::excitation::{Descriptor, Excitation};
+    use sha2::Digest;
+    let meshes = &model.spec().meshes;
+    let mut seen = Vec::new();
+    let mut entries = Vec::new();
+    for arg in args {
+        let (mesh, file) = match arg.split_once('=') {
+            Some((m, f)) => (m.trim(), f.trim()),
+            None => (meshes.first().map_or("", |m| m.name.as_str()), arg.trim()),
+        };
+        let j = meshes.iter().position(|m| m.name == mesh).ok_or_else(|| {
+            let names: Vec<&str> = meshes.iter().map(|m| m.name.as_str()).collect();
+            format!(
+                "--excitation {arg}: the model has no mesh `{mesh}` (its meshes: {})",
+                if names.is_empty() {
+                    "none".to_string()
+                } else {
+                    names.join(", ")
+                }
+            )
+        })?;
+        if seen.contains(&j) {
+            return Err(format!(
+                "--excitation {arg}: mesh `{mesh}` has a descriptor already"
+            ));
+        }
+        seen.push(j);
+        let path = Path::new(file);
+        let d = Descriptor::load(path).map_err(|e| format!("--excitation {arg}: {e}"))?;
+        let exc = Excitation::from_descriptor(&meshes[j], &d)
+            .map_err(|e| format!("--excitation {arg}: {e}"))?;
+        sim.set_mesh_excitation(j, &exc)
+            .map_err(|e| e.to_string())?;
+        let bytes = std::fs::read(path).map_err(|e| format!("--excitation {arg}: {e}"))?;
+        let hash = sha2::Sha256::digest(&bytes);
+        let hex: String = hash.iter().map(|b| format!("{b:02x}")).collect();
+        println!("mesh {mesh}: excitation descriptor {file}");
+        entries.push(json!({"mesh": mesh, "file": file, "sha256": hex}));
+    }
+    Ok(json!(entries))
+}
+
 /// Print each transfer-vector receiver's FIR; their manifest entries.
 fn transfer_receivers(sim: &Simulator) -> serde_json::Value {
     let atv = sim.transfer_receivers();
@@ -218,6 +272,7 @@ pub fn run(a: &SimulateArgs) -> Result<(), String> {
     let model = operating_model(a, &loaded, ramp)?;
     let options = solver_options(a, &model);
     let mut sim = Simulator::new(&model, &options).map_err(|e| e.to_string())?;
+    let excitations = apply_excitations(&a.excitation, &model, &mut sim)?;
     let basis = sim.basis().map(|b| {
         println!(
             "modal coordinates: {} modes below {} Hz and {} static corrections for {} DOFs; truncation measure {:.2e}{}",
@@ -313,6 +368,16 @@ pub fn run(a: &SimulateArgs) -> Result<(), String> {
     } else {
         Vec::new()
     };
+    let order_levels = match ramp {
+        Some(r) => ramp_order_levels(&model, &hist, r),
+        None => Vec::new(),
+    };
+    if !order_levels.is_empty() {
+        println!("receiver level of 1x GMF against speed (tracked over the ramp):");
+        for (rpm, db) in &order_levels {
+            println!("  {rpm:8.1} rpm: {db:7.2} dB");
+        }
+    }
     for a in &amplitudes {
         let (name, amp, window) = (&a.coordinate, a.amplitude, a.window);
         if a.settled() {
@@ -355,7 +420,7 @@ pub fn run(a: &SimulateArgs) -> Result<(), String> {
                 "t_end": a.t_end, "dt_out": a.dt_out, "mesh_load": a.mesh_load,
                 "drive_torque": a.drive_torque, "load_torque": a.load_torque,
                 "method": format!("{:?}", options.method), "rtol": options.rtol, "atol": options.atol,
-                "max_step": options.max_step, "modal": basis, "transfer_vectors": firs, "steps": stats.steps, "rejected_steps": stats.rejected,
+                "max_step": options.max_step, "modal": basis, "transfer_vectors": firs, "excitations": excitations, "ramp_order_levels": order_levels.iter().map(|(rpm, db)| json!({"rpm": rpm, "spl_db": db})).collect::<Vec<_>>(), "steps": stats.steps, "rejected_steps": stats.rejected,
                 "contact_events": stats.events, "wall_seconds": wall,
                 "steady_amplitudes": amplitudes.iter().map(|a| json!({"coordinate": a.coordinate, "u_amplitude": a.amplitude, "window_s": a.window, "settled": a.settled(), "change_between_halves": a.change})).collect::<Vec<_>>(),
             }),
@@ -415,6 +480,49 @@ fn record(
         writeln!(w, "{line}").map_err(|e| format!("cannot write the CSV: {e}"))?;
     }
     Ok(())
+}
+
+/// Segments of a ramp's order levels.
+const RAMP_SEGMENTS: usize = 10;
+
+/// The receiver level of the first mesh's 1x GMF against speed over a ramp: the ramp in
+/// `RAMP_SEGMENTS` equal spans of time, in each the least-squares fit of
+/// `c + a cos(phi) + b sin(phi)` to the pressure, `phi` the mesh phase (the integral of the
+/// speed), reported at the span's mean speed. Empty without a receiver or a mesh.
+fn ramp_order_levels(model: &gearbox_nvh::model::Model, h: &History, r: Ramp) -> Vec<(f64, f64)> {
+    let Some(mesh) = model.spec().meshes.first() else {
+        return Vec::new();
+    };
+    if h.pressure.len() != h.time.len() || h.time.len() < 2 * RAMP_SEGMENTS {
+        return Vec::new();
+    }
+    let z = f64::from(mesh.pinion.teeth);
+    // Mesh phase by the trapezoid rule over the recorded speeds (linear in a ramp: exact).
+    let mut phase = vec![0.0; h.time.len()];
+    for k in 1..h.time.len() {
+        let dt = h.time[k] - h.time[k - 1];
+        phase[k] = phase[k - 1] + 2.0 * PI * z / 60.0 * 0.5 * (h.speed[k] + h.speed[k - 1]) * dt;
+    }
+    let end = h.time.partition_point(|&t| t <= r.seconds);
+    let span = end / RAMP_SEGMENTS;
+    if span < 8 {
+        return Vec::new();
+    }
+    (0..RAMP_SEGMENTS)
+        .map(|s| {
+            let range = s * span..(s + 1) * span;
+            let mut ata = nalgebra::Matrix3::<f64>::zeros();
+            let mut atb = nalgebra::Vector3::<f64>::zeros();
+            for k in range.clone() {
+                let row = nalgebra::Vector3::new(1.0, phase[k].cos(), phase[k].sin());
+                ata += row * row.transpose();
+                atb += row * h.pressure[k];
+            }
+            let amp = ata.lu().solve(&atb).map_or(f64::NAN, |x| x[1].hypot(x[2]));
+            let rpm = h.speed[range.clone()].iter().sum::<f64>() / span as f64;
+            (rpm, gearbox_nvh::analysis::acoustics::spl_of_peak(amp))
+        })
+        .collect()
 }
 
 /// The receiver's steady level is a result once a whole window of it has heard the run: the
