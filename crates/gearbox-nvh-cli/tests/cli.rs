@@ -692,3 +692,84 @@ fn package_refuses_a_library_that_is_not_an_fmu_binary() {
         || cli::stderr(&run).contains("For the portable FMU");
     assert_eq!(note, check.glibc.is_some_and(|(_, minor)| minor > 17));
 }
+
+/// The Campbell diagram's crossings: each at the closed-form speed `60 f_n / (h z_p)` of its
+/// mode and mesh harmonic (and at `f_n / (GMF +- shaft)` for the sidebands), and the order
+/// sweep's resonance peaks (a second method: the forced response) at the 1x GMF crossings,
+/// within the shift damping gives them.
+#[test]
+fn campbell_crossings_are_where_the_sweep_resonates() {
+    use gearbox_nvh::analysis::modes::Modes;
+    use gearbox_nvh::analysis::sweep::sweep;
+    let dir = scratch("campbell");
+    let (csv, png) = (dir.join("crossings.csv"), dir.join("campbell.png"));
+    tool()
+        .args(["campbell", "--to", "6000", "--out"])
+        .arg(&csv)
+        .arg("--plot")
+        .arg(&png)
+        .run_ok();
+    assert!(std::fs::metadata(&png).unwrap().len() > 10_000);
+    assert!(dir.join("crossings.csv.manifest.json").exists());
+    let model = gearbox_nvh::model::Model::benchmark();
+    let f = Modes::compute(&model.structure()).frequencies_hz();
+    let z = f64::from(model.spec().meshes[0].pinion.teeth);
+    let rows: Vec<(f64, String, usize, f64)> = std::fs::read_to_string(&csv)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let c: Vec<&str> = l.split(',').collect();
+            (
+                c[0].parse().unwrap(),
+                c[1].to_string(),
+                c[2].parse().unwrap(),
+                c[3].parse().unwrap(),
+            )
+        })
+        .collect();
+    let zg = f64::from(model.spec().meshes[0].gear.teeth);
+    for (rpm, order, mode, fr) in &rows {
+        assert_eq!(*fr, f[mode - 1]);
+        let per_rpm = if let Some(h) = order
+            .strip_prefix("gr ")
+            .and_then(|o| o.strip_suffix("x GMF"))
+        {
+            h.parse::<f64>().unwrap() * z / 60.0
+        } else if order == "gr GMF + 1x gr_pinion" {
+            (z + 1.0) / 60.0
+        } else if order == "gr GMF - 1x gr_pinion" {
+            (z - 1.0) / 60.0
+        } else if order == "gr GMF + 1x gr_gear" {
+            (z + z / zg) / 60.0
+        } else if order == "gr GMF - 1x gr_gear" {
+            (z - z / zg) / 60.0
+        } else if order == "1x gr_pinion" {
+            1.0 / 60.0
+        } else if order == "1x gr_gear" {
+            z / zg / 60.0
+        } else {
+            panic!("unexpected order {order}")
+        };
+        assert!(
+            (rpm - fr / per_rpm).abs() < 1e-9 * rpm,
+            "{order} mode {mode}: {rpm}"
+        );
+    }
+    let first: Vec<f64> = rows
+        .iter()
+        .filter(|r| r.1 == "gr 1x GMF")
+        .map(|r| r.0)
+        .collect();
+    assert_eq!(first.len(), 3, "{rows:?}");
+    let peaks = sweep(&model, 1, 1000.0, 6000.0, 501).peaks;
+    for c in &first {
+        let nearest = peaks
+            .iter()
+            .map(|p| p.rpm)
+            .min_by(|a, b| (a - c).abs().total_cmp(&(b - c).abs()))
+            .unwrap();
+        println!("1x GMF crossing {c:.1} rpm, sweep peak {nearest:.1} rpm");
+        assert!((nearest - c).abs() < 0.01 * c, "{c} vs {nearest}");
+    }
+}

@@ -2,6 +2,7 @@
 //! and plots.
 
 pub mod benchmark;
+pub mod campbell;
 pub mod levels;
 pub mod manifest;
 pub mod modes;
@@ -44,6 +45,9 @@ pub enum Command {
     Simulate(simulate::SimulateArgs),
     /// Write an FMI 2.0 Co-Simulation FMU for a model file (default: the benchmark).
     Package(package::PackageArgs),
+    /// Campbell diagram: natural frequencies against speed with the excitation orders, and
+    /// their crossings.
+    Campbell(campbell::CampbellArgs),
     /// Octave or one-third-octave band levels, dB(Z) and dB(A) of a transient CSV's pressure.
     Levels(levels::LevelsArgs),
 }
@@ -59,6 +63,7 @@ pub fn run(cli: Cli) -> Result<(), String> {
         Command::Simulate(a) => simulate::run(a),
         Command::Package(a) => package::run(a),
         Command::Levels(a) => levels::run(a),
+        Command::Campbell(a) => campbell::run(a),
     }
 }
 

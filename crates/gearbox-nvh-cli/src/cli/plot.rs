@@ -267,3 +267,99 @@ pub fn heat_map(path: &Path, h: &HeatMap) -> Result<(), String> {
     chart.draw_series(cells).map_err(|e| err(path, e))?;
     root.present().map_err(|e| err(path, e))
 }
+
+/// A Campbell diagram: natural frequencies (horizontal, labelled by mode), order lines through
+/// the origin (labelled at their end) and circles at the crossings.
+pub struct CampbellPlot<'a> {
+    pub title: &'a str,
+    pub rpm: (f64, f64),
+    pub f_max: f64,
+    pub modes: &'a [f64],
+    /// (label, Hz per rpm)
+    pub orders: &'a [(String, f64)],
+    /// (rpm, Hz)
+    pub crossings: &'a [(f64, f64)],
+}
+
+pub fn campbell_plot(path: &Path, p: &CampbellPlot) -> Result<(), String> {
+    register_font();
+    super::prepare_output(path)?;
+    let root = BitMapBackend::new(path, (1100, 750)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(path, e))?;
+    let (r0, r1) = p.rpm;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(p.title, ("sans-serif", 24))
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(70)
+        .build_cartesian_2d(r0..r1, 0.0..p.f_max)
+        .map_err(|e| err(path, e))?;
+    chart
+        .configure_mesh()
+        .x_desc("input speed [rpm]")
+        .y_desc("frequency [Hz]")
+        .x_label_formatter(&|v| format!("{v:.0}"))
+        .y_label_formatter(&|v| format!("{v:.0}"))
+        .label_style(("sans-serif", 15))
+        .draw()
+        .map_err(|e| err(path, e))?;
+    let grey = RGBColor(110, 110, 110);
+    for (k, &f) in p.modes.iter().enumerate().filter(|(_, f)| **f < p.f_max) {
+        chart
+            .draw_series(DashedLineSeries::new(
+                vec![(r0, f), (r1, f)],
+                6,
+                4,
+                grey.stroke_width(1),
+            ))
+            .map_err(|e| err(path, e))?;
+        chart
+            .draw_series(std::iter::once(Text::new(
+                format!("mode {}: {f:.1} Hz", k + 1),
+                (r0 + 0.01 * (r1 - r0), f),
+                ("sans-serif", 13).into_font().color(&grey),
+            )))
+            .map_err(|e| err(path, e))?;
+    }
+    for (i, (label, slope)) in p.orders.iter().enumerate() {
+        // Dark colours, readable as text on white.
+        const DARK: [RGBColor; 6] = [
+            RGBColor(31, 119, 180),
+            RGBColor(214, 39, 40),
+            RGBColor(44, 140, 44),
+            RGBColor(148, 103, 189),
+            RGBColor(140, 86, 75),
+            RGBColor(227, 119, 194),
+        ];
+        let colour = DARK[i % DARK.len()];
+        // The line to where it leaves the plot, labelled there; sidebands thin and unlabelled
+        // (they lie beside their mesh order).
+        let end = r1.min(p.f_max / slope);
+        let sideband = label.contains(" GMF + ") || label.contains(" GMF - ");
+        chart
+            .draw_series(LineSeries::new(
+                vec![(r0, r0 * slope), (end, end * slope)],
+                colour.stroke_width(if sideband { 1 } else { 2 }),
+            ))
+            .map_err(|e| err(path, e))?;
+        if sideband {
+            continue;
+        }
+        chart
+            .draw_series(std::iter::once(Text::new(
+                label.clone(),
+                (0.93 * end, 0.97 * end * slope),
+                ("sans-serif", 13).into_font().color(&colour),
+            )))
+            .map_err(|e| err(path, e))?;
+    }
+    chart
+        .draw_series(
+            p.crossings
+                .iter()
+                .filter(|(_, f)| *f < p.f_max)
+                .map(|&(r, f)| Circle::new((r, f), 5, BLACK.stroke_width(2))),
+        )
+        .map_err(|e| err(path, e))?;
+    root.present().map_err(|e| err(path, e))
+}

@@ -3,6 +3,7 @@
 
 pub mod acoustics;
 pub mod atv;
+pub mod campbell;
 pub mod harmonic;
 pub mod levels;
 pub mod modes;
