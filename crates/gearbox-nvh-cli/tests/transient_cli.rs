@@ -295,7 +295,7 @@ fn simulate_runs_a_mesh_on_an_excitation_descriptor() {
         for k in 1..=100 {
             s.advance_to(k as f64 * 1e-4).unwrap();
         }
-        s.outputs()[col - 1]
+        s.outputs()[col - 2]
     };
     let analytic = run(&mut Simulator::new(&model, &SolverOptions::from_model(&model)).unwrap());
     let lib = run(&mut sim);
@@ -376,4 +376,44 @@ fn a_ramp_reports_its_order_level_against_speed() {
         rows.windows(2).all(|w| w[1].0 > w[0].0),
         "speeds ascend: {rows:?}"
     );
+}
+
+/// A ramp's plot adds the order cuts (1x to 3x GMF tracked, with the order sweep, and the
+/// overall level against speed) beside the order map, and its CSV has the input speed as the
+/// `rpm` column after `time`.
+#[test]
+fn a_ramp_plots_its_order_cuts_and_records_rpm() {
+    let dir = tmp("ordercuts");
+    let (csv, png) = (dir.join("ramp.csv"), dir.join("ramp.png"));
+    bin()
+        .args([
+            "simulate",
+            "--ramp",
+            "1000:3000:0.3",
+            "--t-end",
+            "0.3",
+            "--dt-out",
+            "2e-5",
+        ])
+        .arg("--out")
+        .arg(&csv)
+        .arg("--plot")
+        .arg(&png)
+        .run_ok();
+    for name in ["ramp.png", "ramp_ordermap.png", "ramp_ordercuts.png"] {
+        let len = std::fs::metadata(dir.join(name)).map_or(0, |m| m.len());
+        assert!(len > 20_000, "{name}: {len} bytes");
+    }
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert!(text.starts_with("time,rpm,"));
+    let rpm: Vec<f64> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(1).unwrap().parse().unwrap())
+        .collect();
+    // Linear in time from 1000 to 3000 rpm.
+    let n = rpm.len() - 1;
+    assert!((rpm[0] - 1000.0).abs() < 1e-9, "{}", rpm[0]);
+    assert!((rpm[n] - 3000.0).abs() < 1e-6, "{}", rpm[n]);
+    assert!((rpm[n / 2] - 2000.0).abs() < 1e-6, "{}", rpm[n / 2]);
 }

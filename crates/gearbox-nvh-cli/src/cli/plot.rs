@@ -363,3 +363,91 @@ pub fn campbell_plot(path: &Path, p: &CampbellPlot) -> Result<(), String> {
         .map_err(|e| err(path, e))?;
     root.present().map_err(|e| err(path, e))
 }
+
+/// A labelled curve of a [`series_plot`].
+pub struct Series {
+    pub label: String,
+    pub x: Vec<f64>,
+    pub y: Vec<f64>,
+    pub dashed: bool,
+}
+
+/// Several curves on one pair of axes with a legend (order cuts). A dashed curve takes the
+/// colour of the solid one before it (the same quantity by another method).
+pub fn series_plot(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[Series],
+) -> Result<(), String> {
+    register_font();
+    super::prepare_output(path)?;
+    let root = BitMapBackend::new(path, (1100, 650)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(path, e))?;
+    let xs: Vec<f64> = series.iter().flat_map(|s| s.x.iter().copied()).collect();
+    let ys: Vec<f64> = series
+        .iter()
+        .flat_map(|s| s.y.iter().copied())
+        .filter(|y| y.is_finite())
+        .collect();
+    let (x0, x1) = bounds(&xs);
+    let (y0, y1) = bounds(&ys);
+    let pad = 0.05 * (y1 - y0).max(1e-12);
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 24))
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(70)
+        .build_cartesian_2d(x0..x1, (y0 - pad)..(y1 + pad))
+        .map_err(|e| err(path, e))?;
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .x_label_formatter(&|v| format!("{v:.0}"))
+        .y_label_formatter(&|v| format!("{v:.0}"))
+        .label_style(("sans-serif", 15))
+        .draw()
+        .map_err(|e| err(path, e))?;
+    const COLOURS: [RGBColor; 5] = [
+        RGBColor(31, 119, 180),
+        RGBColor(214, 39, 40),
+        RGBColor(44, 140, 44),
+        RGBColor(60, 60, 60),
+        RGBColor(148, 103, 189),
+    ];
+    // Solid curves take the next colour, dashed ones the last.
+    let mut solid = 0usize;
+    for s in series {
+        solid += usize::from(!s.dashed);
+        let colour = COLOURS[solid.saturating_sub(1) % COLOURS.len()];
+        let points: Vec<(f64, f64)> =
+            s.x.iter()
+                .copied()
+                .zip(s.y.iter().copied())
+                .filter(|(_, y)| y.is_finite())
+                .collect();
+        let drawn = if s.dashed {
+            chart
+                .draw_series(DashedLineSeries::new(points, 8, 5, colour.stroke_width(1)))
+                .map_err(|e| err(path, e))?
+        } else {
+            chart
+                .draw_series(LineSeries::new(points, colour.stroke_width(2)))
+                .map_err(|e| err(path, e))?
+        };
+        drawn.label(s.label.clone()).legend(move |(x, y)| {
+            PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
+        });
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 14))
+        .position(SeriesLabelPosition::LowerRight)
+        .draw()
+        .map_err(|e| err(path, e))?;
+    root.present().map_err(|e| err(path, e))
+}

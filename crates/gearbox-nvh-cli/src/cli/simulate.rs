@@ -369,7 +369,7 @@ pub fn run(a: &SimulateArgs) -> Result<(), String> {
         Vec::new()
     };
     let order_levels = match ramp {
-        Some(r) => ramp_order_levels(&model, &hist, r),
+        Some(r) => ramp_order_levels(&model, &hist, r, 1, RAMP_SEGMENTS),
         None => Vec::new(),
     };
     if !order_levels.is_empty() {
@@ -406,6 +406,11 @@ pub fn run(a: &SimulateArgs) -> Result<(), String> {
     }
     if let Some(p) = &a.plot {
         outputs.extend(plots(p, &model, &hist, ramp.is_some(), a.dt_out)?);
+        if let Some(r) = ramp {
+            if let Some(cuts) = order_cuts(p, &model, &hist, r)? {
+                outputs.push(cuts);
+            }
+        }
     }
     let status = match &result {
         Ok(()) => "ok".to_string(),
@@ -441,7 +446,9 @@ fn open_csv(
     let f = std::fs::File::create(path)
         .map_err(|e| format!("cannot write `{}`: {e}", path.display()))?;
     let mut w = std::io::BufWriter::new(f);
-    let mut header = String::from("time");
+    // The input speed beside the time: order analyses of a run-up need it (rotational
+    // coordinates also have their `_speed` outputs).
+    let mut header = String::from("time,rpm");
     for s in specs {
         header.push(',');
         header.push_str(&s.name);
@@ -470,7 +477,7 @@ fn record(
         hist.pressure.push(o[i]);
     }
     if let Some(w) = csv {
-        let mut line = format!("{}", sim.time());
+        let mut line = format!("{},{}", sim.time(), sim.input(Input::Speed));
         for (v, s) in o.iter().zip(specs) {
             match s.kind {
                 ValueKind::Integer => line.push_str(&format!(",{}", *v as i64)),
@@ -482,18 +489,26 @@ fn record(
     Ok(())
 }
 
-/// Segments of a ramp's order levels.
+/// Segments of a ramp's order levels in the summary, and in the order-cut plot.
 const RAMP_SEGMENTS: usize = 10;
+const CUT_SEGMENTS: usize = 60;
 
-/// The receiver level of the first mesh's 1x GMF against speed over a ramp: the ramp in
-/// `RAMP_SEGMENTS` equal spans of time, in each the least-squares fit of
-/// `c + a cos(phi) + b sin(phi)` to the pressure, `phi` the mesh phase (the integral of the
-/// speed), reported at the span's mean speed. Empty without a receiver or a mesh.
-fn ramp_order_levels(model: &gearbox_nvh::model::Model, h: &History, r: Ramp) -> Vec<(f64, f64)> {
+/// The receiver level of the first mesh's `order` x GMF against speed over a ramp: the ramp
+/// in `segments` equal spans of time, in each the least-squares fit of
+/// `c + a cos(order phi) + b sin(order phi)` to the pressure, `phi` the mesh phase (the
+/// integral of the speed), reported at the span's mean speed. Empty without a receiver or a
+/// mesh.
+fn ramp_order_levels(
+    model: &gearbox_nvh::model::Model,
+    h: &History,
+    r: Ramp,
+    order: u32,
+    segments: usize,
+) -> Vec<(f64, f64)> {
     let Some(mesh) = model.spec().meshes.first() else {
         return Vec::new();
     };
-    if h.pressure.len() != h.time.len() || h.time.len() < 2 * RAMP_SEGMENTS {
+    if h.pressure.len() != h.time.len() || h.time.len() < 2 * segments {
         return Vec::new();
     }
     let z = f64::from(mesh.pinion.teeth);
@@ -504,17 +519,19 @@ fn ramp_order_levels(model: &gearbox_nvh::model::Model, h: &History, r: Ramp) ->
         phase[k] = phase[k - 1] + 2.0 * PI * z / 60.0 * 0.5 * (h.speed[k] + h.speed[k - 1]) * dt;
     }
     let end = h.time.partition_point(|&t| t <= r.seconds);
-    let span = end / RAMP_SEGMENTS;
+    let span = end / segments;
     if span < 8 {
         return Vec::new();
     }
-    (0..RAMP_SEGMENTS)
+    let h_order = f64::from(order);
+    (0..segments)
         .map(|s| {
             let range = s * span..(s + 1) * span;
             let mut ata = nalgebra::Matrix3::<f64>::zeros();
             let mut atb = nalgebra::Vector3::<f64>::zeros();
             for k in range.clone() {
-                let row = nalgebra::Vector3::new(1.0, phase[k].cos(), phase[k].sin());
+                let (c, sn) = ((h_order * phase[k]).cos(), (h_order * phase[k]).sin());
+                let row = nalgebra::Vector3::new(1.0, c, sn);
                 ata += row * row.transpose();
                 atb += row * h.pressure[k];
             }
@@ -675,6 +692,73 @@ fn plots(
         out.push(map);
     }
     Ok(out)
+}
+
+/// The order cuts of a ramp, `<plot>_ordercuts.png`: the tracked 1x, 2x, 3x GMF receiver
+/// levels and the overall level against speed, each order with the frequency-domain order
+/// sweep's level at the same speeds (dashed). `None` without a receiver.
+fn order_cuts(
+    path: &Path,
+    model: &gearbox_nvh::model::Model,
+    h: &History,
+    r: Ramp,
+) -> Result<Option<PathBuf>, String> {
+    use gearbox_nvh::analysis::sweep::OrderEvaluator;
+    if h.pressure.is_empty() || model.spec().meshes.is_empty() {
+        return Ok(None);
+    }
+    let mut series = Vec::new();
+    for order in 1..=3u32 {
+        let cut = ramp_order_levels(model, h, r, order, CUT_SEGMENTS);
+        if cut.is_empty() {
+            return Ok(None);
+        }
+        let ev = OrderEvaluator::new(model, order);
+        let rpm: Vec<f64> = cut.iter().map(|c| c.0).collect();
+        let swept: Vec<f64> = rpm.iter().map(|&n| ev.response(n).0.spl_db).collect();
+        series.push(super::plot::Series {
+            label: format!("{order}x GMF, transient"),
+            x: rpm.clone(),
+            y: cut.iter().map(|c| c.1).collect(),
+            dashed: false,
+        });
+        series.push(super::plot::Series {
+            label: format!("{order}x GMF, order sweep"),
+            x: rpm,
+            y: swept,
+            dashed: true,
+        });
+    }
+    // The overall level per span: the mean square of the pressure.
+    let end = h.time.partition_point(|&t| t <= r.seconds);
+    let span = end / CUT_SEGMENTS;
+    let (rpm, overall): (Vec<f64>, Vec<f64>) = (0..CUT_SEGMENTS)
+        .map(|s| {
+            let k = s * span..(s + 1) * span;
+            let p2 = h.pressure[k.clone()].iter().map(|p| p * p).sum::<f64>() / span as f64;
+            let rpm = h.speed[k].iter().sum::<f64>() / span as f64;
+            (rpm, 10.0 * (p2 / 4e-10).log10())
+        })
+        .unzip();
+    series.push(super::plot::Series {
+        label: "overall".into(),
+        x: rpm,
+        y: overall,
+        dashed: false,
+    });
+    let stem = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().to_string())
+        .unwrap_or_default();
+    let out = path.with_file_name(format!("{stem}_ordercuts.png"));
+    super::plot::series_plot(
+        &out,
+        &format!("Order cuts of the run-up ({})", model.spec().name),
+        "input speed [rpm]",
+        "receiver level [dB re 20 µPa]",
+        &series,
+    )?;
+    Ok(Some(out))
 }
 
 fn order_map_path(path: &Path) -> PathBuf {
