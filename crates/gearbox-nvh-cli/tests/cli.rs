@@ -773,3 +773,78 @@ fn campbell_crossings_are_where_the_sweep_resonates() {
         assert!((nearest - c).abs() < 0.01 * c, "{c} vs {nearest}");
     }
 }
+
+/// `excitation check` of a descriptor with known content (TE `a1 cos phi + a2 cos(2 phi + 0.3)`,
+/// stiffness `k0 (1 + eps cos phi)`): the order spectrum's amplitudes are the coefficients, the
+/// mean compression under the load `F` is the closed form `F / (k0 sqrt(1 - eps^2))`, and a
+/// malformed file is refused with the loader's message.
+#[test]
+fn excitation_check_reports_the_descriptors_order_spectrum() {
+    let dir = scratch("excitation_check");
+    let (a1, a2, k0, eps, load) = (1.5, 0.4, 800.0, 0.1, 2.0);
+    let deg: Vec<f64> = (0..120).map(|k| 3.0 * k as f64).collect();
+    let te: Vec<f64> = deg
+        .iter()
+        .map(|d| {
+            let p = d.to_radians();
+            a1 * p.cos() + a2 * (2.0 * p + 0.3).cos()
+        })
+        .collect();
+    let k: Vec<f64> = deg
+        .iter()
+        .map(|d| k0 * (1.0 + eps * d.to_radians().cos()))
+        .collect();
+    let file = dir.join("known.json");
+    let v = serde_json::json!({
+        "format": "gearbox-nvh-excitation", "version": 1, "label": "known Fourier content",
+        "synthetic": true, "source": "the test", "pinion_teeth": 23, "gear_teeth": 67,
+        "angle": {"quantity": "mesh_phase", "unit": "deg", "zero_at": 0.0,
+                  "phase_reference": "phi = 0 at the first knot"},
+        "units": {"te": "um", "stiffness": "N/um", "load": "kN"}, "te_kind": "unloaded",
+        "levels": [{"load": load, "angle": deg, "te": te, "stiffness": k}]
+    });
+    std::fs::write(&file, v.to_string()).unwrap();
+    let csv = dir.join("spectrum.csv");
+    let run = tool()
+        .args(["excitation", "check"])
+        .arg(&file)
+        .args(["--harmonics", "3", "--out"])
+        .arg(&csv)
+        .arg("--plot")
+        .arg(dir.join("cycle.png"))
+        .run_ok();
+    let said = cli::stdout(&run);
+    let rows: Vec<Vec<f64>> = std::fs::read_to_string(&csv)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 3);
+    let close = |x: f64, y: f64| (x - y).abs() <= 1e-5 * y.abs().max(1e-3);
+    assert!(close(rows[0][2], a1) && close(rows[1][2], a2), "{rows:?}");
+    assert!(rows[2][2] < 1e-5, "{rows:?}");
+    assert!(close(rows[0][4], eps * k0) && rows[1][4] < 1e-4, "{rows:?}");
+    // Mean compression e_mean + F mean(1/k), e_mean = 0: F / (k0 sqrt(1 - eps^2)) in um.
+    let compression = load * 1e3 / (k0 * (1.0 - eps * eps).sqrt());
+    assert!(
+        said.contains(&format!("mean compression {compression:.4} um")),
+        "{said}\n{compression}"
+    );
+    assert!(said.contains("mean stiffness 800.0000 N/um"), "{said}");
+    assert!(std::fs::metadata(dir.join("cycle.png")).unwrap().len() > 20_000);
+    // A malformed descriptor: the loader's message, with the file.
+    let mut bad = v.clone();
+    bad["levels"][0]["stiffness"][5] = serde_json::json!(-1.0);
+    std::fs::write(dir.join("bad.json"), bad.to_string()).unwrap();
+    let run = tool()
+        .args(["excitation", "check"])
+        .arg(dir.join("bad.json"))
+        .run();
+    assert_eq!(run.status.code(), Some(1));
+    let err = cli::stderr(&run);
+    assert!(
+        err.contains("bad.json") && err.contains("stiffness"),
+        "{err}"
+    );
+}

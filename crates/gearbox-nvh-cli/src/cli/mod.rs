@@ -3,6 +3,7 @@
 
 pub mod benchmark;
 pub mod campbell;
+pub mod excitation;
 pub mod levels;
 pub mod manifest;
 pub mod modes;
@@ -48,6 +49,9 @@ pub enum Command {
     /// Campbell diagram: natural frequencies against speed with the excitation orders, and
     /// their crossings.
     Campbell(campbell::CampbellArgs),
+    /// Excitation descriptors (LTCA or measured TE and mesh stiffness): `check FILE`.
+    #[command(subcommand)]
+    Excitation(excitation::ExcitationCommand),
     /// Octave or one-third-octave band levels, dB(Z) and dB(A) of a transient CSV's pressure.
     Levels(levels::LevelsArgs),
 }
@@ -64,6 +68,7 @@ pub fn run(cli: Cli) -> Result<(), String> {
         Command::Package(a) => package::run(a),
         Command::Levels(a) => levels::run(a),
         Command::Campbell(a) => campbell::run(a),
+        Command::Excitation(c) => excitation::run(c),
     }
 }
 
