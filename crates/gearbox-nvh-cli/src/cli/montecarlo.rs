@@ -141,7 +141,7 @@ pub fn run(a: &MonteCarloArgs) -> Result<(), String> {
             ("97.5 %".to_string(), mc.p975),
         ];
         let title = format!("Receiver level at {} rpm, {} samples", a.rpm, a.samples);
-        histogram(path, &title, "level [dB re 20 uPa]", &mc.levels, 40, &marks)?;
+        histogram(path, &title, "level [dB re 20 µPa]", &mc.levels, 40, &marks)?;
         outputs.push(path.as_path());
     }
     if let Some(first) = outputs.first() {

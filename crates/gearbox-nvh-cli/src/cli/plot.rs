@@ -17,6 +17,36 @@ fn register_font() {
     });
 }
 
+/// A tick label for `v` on an axis spanning `span`: no rounding noise ("0", not "-1.388e-17"),
+/// no needless decimals ("1000", not "1000.0" or "1.000e3"), and a short mantissa for very
+/// small or large values ("1.5e-7").
+pub fn tick(v: f64, span: f64) -> String {
+    let span = span.abs();
+    if !v.is_finite() {
+        return String::new();
+    }
+    if v.abs() <= 1e-9 * span || v == 0.0 {
+        return "0".into();
+    }
+    let trim = |s: String| -> String {
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        }
+    };
+    if (1e-3..1e6).contains(&span) && v.abs() >= 1e-3 {
+        // Enough decimals to tell ticks a tenth of the span apart.
+        let decimals = (2.0 - (span.log10()).floor()).clamp(0.0, 6.0) as usize;
+        return trim(format!("{v:.decimals$}"));
+    }
+    let s = format!("{v:.2e}");
+    match s.split_once('e') {
+        Some((m, e)) => format!("{}e{e}", trim(m.to_string())),
+        None => s,
+    }
+}
+
 fn err(path: &Path, e: impl std::fmt::Display) -> String {
     format!("cannot draw `{}`: {e}", path.display())
 }
@@ -50,6 +80,8 @@ pub fn line_plot(path: &Path, p: &LinePlot) -> Result<(), String> {
         .configure_mesh()
         .x_desc(p.x_label)
         .y_desc(p.y_label)
+        .x_label_formatter(&|v| tick(*v, x1 - x0))
+        .y_label_formatter(&|v| tick(*v, y1 - y0))
         .label_style(("sans-serif", 15))
         .draw()
         .map_err(|e| err(path, e))?;
@@ -107,6 +139,8 @@ pub fn histogram(
         .configure_mesh()
         .x_desc(x_label)
         .y_desc("samples")
+        .x_label_formatter(&|v| tick(*v, x1 - x0))
+        .y_label_formatter(&|v| tick(*v, top))
         .label_style(("sans-serif", 15))
         .draw()
         .map_err(|e| err(path, e))?;
@@ -194,7 +228,8 @@ pub fn stacked_plot(
             .configure_mesh()
             .x_desc(x_label)
             .y_desc(p.y_label)
-            .y_label_formatter(&|v| format!("{v:.3e}"))
+            .x_label_formatter(&|v| tick(*v, x1 - x0))
+            .y_label_formatter(&|v| tick(*v, y1 - y0))
             .label_style(("sans-serif", 14))
             .draw()
             .map_err(|e| err(path, e))?;
@@ -238,6 +273,8 @@ pub fn heat_map(path: &Path, h: &HeatMap) -> Result<(), String> {
         .configure_mesh()
         .x_desc(h.x_label)
         .y_desc(h.y_label)
+        .x_label_formatter(&|v| tick(*v, x1 - x0))
+        .y_label_formatter(&|v| tick(*v, y1 - y0))
         .label_style(("sans-serif", 15))
         .disable_mesh()
         .draw()
@@ -450,4 +487,22 @@ pub fn series_plot(
         .draw()
         .map_err(|e| err(path, e))?;
     root.present().map_err(|e| err(path, e))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::tick;
+
+    #[test]
+    fn tick_labels_have_no_artefacts() {
+        // The artefacts users saw: "1000.0", "-1.388e-17", "6.000e3".
+        assert_eq!(tick(1000.0, 5000.0), "1000");
+        assert_eq!(tick(-1.388e-17, 2e-7), "0");
+        assert_eq!(tick(6000.0, 6000.0), "6000");
+        assert_eq!(tick(1.5e-7, 4e-7), "1.5e-7");
+        assert_eq!(tick(-2.0e-7, 4e-7), "-2e-7");
+        assert_eq!(tick(0.25, 1.0), "0.25");
+        assert_eq!(tick(71.5, 40.0), "71.5");
+        assert_eq!(tick(0.0, 1.0), "0");
+    }
 }

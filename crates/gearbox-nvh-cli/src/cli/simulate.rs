@@ -821,7 +821,7 @@ fn spectrogram(
     }
     let y: Vec<f64> = (0..bins).map(|k| k as f64 * df).collect();
     let unit = if pressure {
-        "level [dB re 20 uPa]"
+        "level [dB re 20 µPa]"
     } else {
         "dB re 1 m"
     };

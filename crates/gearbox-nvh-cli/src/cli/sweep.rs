@@ -210,7 +210,7 @@ pub fn run(a: &SweepArgs) -> Result<(), String> {
             &LinePlot {
                 title: &title,
                 x_label: "pinion speed [rpm]",
-                y_label: "level [dB re 20 uPa]",
+                y_label: "level [dB re 20 µPa]",
                 x: &x,
                 y: &y,
                 marks: &marks,

@@ -438,7 +438,8 @@ impl AtvReceivers {
     /// Pressure at receiver `k` at time `t` (the current time, at or after the newest sample).
     pub fn pressure(&self, k: usize, t: f64) -> f64 {
         let fir = &self.firs[k];
-        let newest = self.t0 + (self.written - 1) as f64 * self.dt;
+        // The first sample is written at the start (`restart`); before it there is no sound.
+        let newest = self.t0 + (self.written.max(1) - 1) as f64 * self.dt;
         let d = ((t - newest) / self.dt).clamp(0.0, 1.0) * PHASES as f64;
         if d == 0.0 {
             return self.pressure[k];
