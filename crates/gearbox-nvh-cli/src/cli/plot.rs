@@ -244,22 +244,33 @@ pub fn stacked_plot(
 }
 
 /// A colour map `z[i][j]` over `x[i]` (columns) and `y[j]` (rows): order maps and
-/// spectrograms. Values are clipped to `[z_max - range, z_max]`.
+/// spectrograms. Values are clipped to `[z_max - range, z_max]`; a colour bar beside it, and
+/// labelled lines `y = slope x` over it (orders).
 pub struct HeatMap<'a> {
     pub title: &'a str,
     pub x_label: &'a str,
     pub y_label: &'a str,
+    /// The colour bar's label (the quantity and unit of `z`).
+    pub z_label: &'a str,
     pub x: &'a [f64],
     pub y: &'a [f64],
     pub z: &'a [Vec<f64>],
     pub range: f64,
+    /// (label, slope): order lines.
+    pub lines: &'a [(String, f64)],
+}
+
+/// The colour of the fraction `s` (0 to 1) of a heat map's range: dark blue to yellow.
+fn heat_colour(s: f64) -> HSLColor {
+    HSLColor(0.7 * (1.0 - s), 0.9, 0.15 + 0.5 * s)
 }
 
 pub fn heat_map(path: &Path, h: &HeatMap) -> Result<(), String> {
     register_font();
     super::prepare_output(path)?;
-    let root = BitMapBackend::new(path, (1100, 700)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(path, e))?;
+    let canvas = BitMapBackend::new(path, (1200, 700)).into_drawing_area();
+    canvas.fill(&WHITE).map_err(|e| err(path, e))?;
+    let (root, bar) = canvas.split_horizontally(1080);
     let (x0, x1) = bounds(h.x);
     let (y0, y1) = bounds(h.y);
     let mut chart = ChartBuilder::on(&root)
@@ -291,7 +302,7 @@ pub fn heat_map(path: &Path, h: &HeatMap) -> Result<(), String> {
         h.y.iter().enumerate().map(move |(j, &yj)| {
             let v = h.z[i][j];
             let s = ((v - (z_max - h.range)) / h.range).clamp(0.0, 1.0);
-            let color = HSLColor(0.7 * (1.0 - s), 0.9, 0.15 + 0.5 * s);
+            let color = heat_colour(s);
             Rectangle::new(
                 [
                     (xi - 0.55 * dx, yj - 0.55 * dy),
@@ -302,7 +313,63 @@ pub fn heat_map(path: &Path, h: &HeatMap) -> Result<(), String> {
         })
     });
     chart.draw_series(cells).map_err(|e| err(path, e))?;
-    root.present().map_err(|e| err(path, e))
+    for (label, slope) in h.lines {
+        let end = x1.min(y1 / slope);
+        chart
+            .draw_series(DashedLineSeries::new(
+                vec![(x0, x0 * slope), (end, end * slope)],
+                8,
+                5,
+                WHITE.stroke_width(1),
+            ))
+            .map_err(|e| err(path, e))?;
+        chart
+            .draw_series(std::iter::once(Text::new(
+                label.clone(),
+                (0.9 * end, 0.96 * end * slope),
+                ("sans-serif", 14).into_font().color(&WHITE),
+            )))
+            .map_err(|e| err(path, e))?;
+    }
+    colour_bar(path, &bar, z_max - h.range, z_max, h.z_label)?;
+    canvas.present().map_err(|e| err(path, e))
+}
+
+/// A vertical colour bar from `lo` to `hi` with its tick labels and `label`.
+fn colour_bar(
+    path: &Path,
+    area: &DrawingArea<BitMapBackend, plotters::coord::Shift>,
+    lo: f64,
+    hi: f64,
+    label: &str,
+) -> Result<(), String> {
+    let mut chart = ChartBuilder::on(area)
+        .margin_top(60)
+        .margin_bottom(60)
+        .margin_right(10)
+        .y_label_area_size(0)
+        .right_y_label_area_size(55)
+        .build_cartesian_2d(0.0..1.0, lo..hi)
+        .map_err(|e| err(path, e))?
+        .set_secondary_coord(0.0..1.0, lo..hi);
+    chart
+        .configure_secondary_axes()
+        .y_desc(label)
+        .y_label_formatter(&|v| tick(*v, hi - lo))
+        .label_style(("sans-serif", 13))
+        .draw()
+        .map_err(|e| err(path, e))?;
+    let steps = 120;
+    chart
+        .draw_series((0..steps).map(|k| {
+            let (a, b) = (k as f64 / steps as f64, (k + 1) as f64 / steps as f64);
+            Rectangle::new(
+                [(0.0, lo + a * (hi - lo)), (1.0, lo + b * (hi - lo))],
+                heat_colour(0.5 * (a + b)).filled(),
+            )
+        }))
+        .map_err(|e| err(path, e))?;
+    Ok(())
 }
 
 /// A Campbell diagram: natural frequencies (horizontal, labelled by mode), order lines through

@@ -825,17 +825,23 @@ fn spectrogram(
     } else {
         "dB re 1 m"
     };
-    let title = format!("Order map: spectrum against speed, {unit}, 60 dB range");
+    let title = "Order map: spectrum against speed, 60 dB range";
+    // The mesh orders over the map: f = h z_p n / 60.
+    let lines: Vec<(String, f64)> = (1..=3)
+        .map(|h| (format!("{h}x GMF"), f64::from(h) * f64::from(teeth) / 60.0))
+        .collect();
     heat_map(
         path,
         &HeatMap {
-            title: &title,
+            title,
             x_label: "pinion speed [rpm]",
             y_label: "frequency [Hz]",
+            z_label: unit,
             x: &x,
             y: &y,
             z: &z,
             range: 60.0,
+            lines: &lines,
         },
     )
 }
