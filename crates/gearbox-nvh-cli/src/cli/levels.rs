@@ -74,9 +74,9 @@ pub fn run(a: &LevelsArgs) -> Result<(), String> {
         levels.overall_z_db(),
         levels.overall_a_db()
     );
-    let weighted = levels.band_a_db(&lines);
     let mut csv = String::from("nominal_hz,exact_hz,lower_hz,upper_hz,level_db,level_dba\n");
-    for (b, la) in levels.bands.iter().zip(&weighted) {
+    for b in &levels.bands {
+        let la = b.level_a_db();
         // Bands the sampling covers.
         if b.upper_hz > nyquist {
             continue;

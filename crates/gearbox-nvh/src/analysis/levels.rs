@@ -62,12 +62,19 @@ pub struct Band {
     pub lower_hz: f64,
     pub upper_hz: f64,
     pub p2: f64,
+    /// The A-weighted mean square, its lines weighted at their own frequencies, Pa^2.
+    pub p2_a: f64,
 }
 
 impl Band {
     /// The band's level, dB re 20 uPa (-inf when empty).
     pub fn level_db(&self) -> f64 {
         level_of(self.p2)
+    }
+
+    /// The band's A-weighted level, dB(A) re 20 uPa.
+    pub fn level_a_db(&self) -> f64 {
+        level_of(self.p2_a)
     }
 }
 
@@ -94,6 +101,7 @@ pub fn bands(fraction: Fraction) -> Vec<Band> {
                 lower_hz: exact / half,
                 upper_hz: exact * half,
                 p2: 0.0,
+                p2_a: 0.0,
             }
         })
         .collect()
@@ -126,21 +134,6 @@ impl Levels {
     pub fn overall_a_db(&self) -> f64 {
         level_of(self.p2_a)
     }
-
-    /// Each band's A-weighted level, its lines weighted at their own frequencies.
-    pub fn band_a_db(&self, lines: &[(f64, f64)]) -> Vec<f64> {
-        self.bands
-            .iter()
-            .map(|b| {
-                let p2: f64 = lines
-                    .iter()
-                    .filter(|(f, _)| (b.lower_hz..b.upper_hz).contains(f))
-                    .map(|&(f, p2)| p2 * 10f64.powf(a_weighting_db(f) / 10.0))
-                    .sum();
-                level_of(p2)
-            })
-            .collect()
-    }
 }
 
 /// The levels of spectral lines `(frequency Hz, mean square Pa^2)` (a tone of peak amplitude
@@ -151,14 +144,18 @@ pub fn levels_of_lines(lines: &[(f64, f64)], fraction: Fraction) -> Levels {
     let (mut p2_z, mut p2_a) = (0.0, 0.0);
     for &(f, p2) in lines {
         p2_z += p2;
-        if f > 0.0 {
-            p2_a += p2 * 10f64.powf(a_weighting_db(f) / 10.0);
-        }
+        let weighted = if f > 0.0 {
+            p2 * 10f64.powf(a_weighting_db(f) / 10.0)
+        } else {
+            0.0
+        };
+        p2_a += weighted;
         if let Some(b) = bands
             .iter_mut()
             .find(|b| (b.lower_hz..b.upper_hz).contains(&f))
         {
             b.p2 += p2;
+            b.p2_a += weighted;
         }
     }
     Levels { bands, p2_z, p2_a }

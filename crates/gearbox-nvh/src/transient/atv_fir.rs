@@ -265,6 +265,9 @@ pub struct AtvReceivers {
     /// Common grid step, s, and the history length (the longest FIR's taps).
     dt: f64,
     len: usize,
+    /// The levels' fast weighting factor per sample and the steady window in samples.
+    fast_factor: f64,
+    window: u64,
     /// Per patch a history of `2 len` values: each sample is written at `head` and
     /// `head + len`, so the latest `len` are the slice `head + 1 ..= head + len`.
     history: Vec<Vec<f64>>,
@@ -301,6 +304,8 @@ impl AtvReceivers {
             names: tables.iter().map(|(n, _)| n.to_string()).collect(),
             firs,
             dt: 1.0 / rate,
+            fast_factor: 1.0 - (-(1.0 / rate) / TAU_FAST).exp(),
+            window: (STEADY_WINDOW / (1.0 / rate)).round() as u64,
             len,
             history: vec![vec![0.0; 2 * len]; patches],
             seg: vec![[0.0; 3]; patches],
@@ -386,8 +391,7 @@ impl AtvReceivers {
         self.stage(patches, y, a);
         let (t0, p0) = (self.seg_t, self.period_last);
         let h = t1 - t0;
-        let ff = 1.0 - (-self.dt / TAU_FAST).exp();
-        let window = (STEADY_WINDOW / self.dt).round() as u64;
+        let (ff, window) = (self.fast_factor, self.window);
         loop {
             let tk = self.t0 + self.written as f64 * self.dt;
             if tk > t1 {
